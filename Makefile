@@ -1,0 +1,31 @@
+# Shortcuts; every target names real paths of this project.
+PY ?= python3
+
+.PHONY: install lab test lint format exercises html bench clean
+
+install:
+	$(PY) -m pip install -e ".[test]"
+
+lab:
+	$(PY) -m pip install -e ".[lab]" && $(PY) -m jupyter lab notebooks/
+
+test:
+	$(PY) -m pytest
+
+lint:
+	$(PY) -m ruff check .
+
+format:
+	$(PY) -m ruff format course tests benchmarks
+
+exercises:
+	$(PY) -m course.authoring
+
+html:
+	$(PY) -m course.html notebooks _build/html
+
+bench:
+	for f in benchmarks/bench_*.py; do echo "== $$f"; $(PY) $$f || exit 1; done
+
+clean:
+	rm -rf _build .pytest_cache

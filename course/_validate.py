@@ -1,0 +1,67 @@
+"""Input checks shared by the package: convert once, fail with a message that names the argument."""
+
+from __future__ import annotations
+
+import numpy as np
+
+
+def as_finite(value, name: str, *, shape: tuple | None = None, dtype=float) -> np.ndarray:
+    """Return ``value`` as a new finite float array, checking its shape.
+
+    ``shape`` may contain ``None`` for a free dimension. The message names ``name``.
+
+    >>> as_finite([1, 2], "target", shape=(2,))
+    array([1., 2.])
+    """
+    try:
+        arr = np.array(value, dtype=dtype)
+    except (TypeError, ValueError) as exc:
+        raise TypeError(f"{name} must be an array of numbers, got {value!r}") from exc
+    if shape is not None:
+        if arr.ndim != len(shape) or any(
+            want is not None and got != want for got, want in zip(arr.shape, shape, strict=False)
+        ):
+            want = "(" + ", ".join("any" if s is None else str(s) for s in shape)
+            want += ",)" if len(shape) == 1 else ")"
+            raise ValueError(f"{name} must have shape {want}, got shape {arr.shape}")
+    if not np.all(np.isfinite(arr)):
+        raise ValueError(f"{name} must be finite (no NaN or inf), got {arr.tolist()}")
+    return arr
+
+
+def as_scalar(value, name: str, *, positive: bool = False, nonnegative: bool = False) -> float:
+    """Return ``value`` as a finite float, optionally checking its sign.
+
+    >>> as_scalar(2, "length", positive=True)
+    2.0
+    """
+    try:
+        x = float(value)
+    except (TypeError, ValueError) as exc:
+        raise TypeError(f"{name} must be a number, got {value!r}") from exc
+    if not np.isfinite(x):
+        raise ValueError(f"{name} must be finite, got {x}")
+    if positive and x <= 0:
+        raise ValueError(f"{name} must be > 0, got {x}")
+    if nonnegative and x < 0:
+        raise ValueError(f"{name} must be >= 0, got {x}")
+    return x
+
+
+def as_q(q, n: int, name: str = "q", *, batch: bool = True) -> np.ndarray:
+    """Return joint parameters as a float array of shape ``(n,)`` or, if allowed, ``(B, n)``.
+
+    >>> as_q([0, 1], 2).shape
+    (2,)
+    """
+    try:
+        arr = np.array(q, dtype=float)
+    except (TypeError, ValueError) as exc:
+        raise TypeError(f"{name} must be an array of numbers, got {q!r}") from exc
+    ok = (arr.ndim == 1 and arr.shape[0] == n) or (batch and arr.ndim == 2 and arr.shape[1] == n)
+    if not ok:
+        want = f"({n},)" + (f" or (B, {n})" if batch else "")
+        raise ValueError(f"{name} must have shape {want} for this chain of {n} joints, got shape {arr.shape}")
+    if not np.all(np.isfinite(arr)):
+        raise ValueError(f"{name} must be finite (no NaN or inf), got {arr.tolist()}")
+    return arr

@@ -1,0 +1,512 @@
+"""Articulated chains and their forward kinematics: f(Q) = base R1(q1) T1 R2(q2) T2 ... M0.
+
+A chain is a list of joints. A revolute joint rotates by ``q`` radians about its axis,
+then translates by its ``length`` along its local x axis (the link). A prismatic joint
+translates by ``t`` along its axis (then by its optional fixed ``length`` along local x).
+``M0`` is the ``tip`` transform (the end of the arm before any motion), ``base`` places
+the whole chain in the world.
+
+Batches come first: ``Q`` of shape ``(B, n)`` gives end points ``(B, d)`` and Jacobians
+``(B, d, n)``, computed without a Python loop over ``B``.
+
+>>> import numpy as np
+>>> arm = planar_chain([1.0, 1.0])
+>>> arm.end_point([0.0, np.pi / 2]).round(12)
+array([1., 1.])
+>>> arm.jacobian([0.0, np.pi / 2]).round(12)
+array([[-1., -1.],
+       [ 2.,  1.]])
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ._validate import as_finite, as_q, as_scalar
+from .transforms import skew, unit
+
+__all__ = ["Joint", "Chain", "planar_chain", "numerical_jacobian"]
+
+REVOLUTE = "revolute"
+PRISMATIC = "prismatic"
+
+
+def _check_limits(limits, name: str = "limits") -> tuple[float, float]:
+    if limits is None:
+        return (-np.inf, np.inf)
+    try:
+        lo, hi = (float(v) for v in limits)
+    except (TypeError, ValueError) as exc:
+        raise ValueError(f"{name} must be a pair (lo, hi) or None, got {limits!r}") from exc
+    if np.isnan(lo) or np.isnan(hi):
+        raise ValueError(f"{name} must not contain NaN, got {limits!r}")
+    if lo > hi:
+        raise ValueError(f"{name} must have lo <= hi, got lo={lo} > hi={hi}")
+    return (lo, hi)
+
+
+@dataclass(frozen=True)
+class Joint:
+    """One joint and the link after it. Build with :meth:`revolute` or :meth:`prismatic`.
+
+    >>> Joint.revolute(length=2.0, limits=(0, np.pi)).limits
+    (0.0, 3.141592653589793)
+    """
+
+    kind: str
+    axis: tuple
+    length: float = 0.0
+    limits: tuple = (-np.inf, np.inf)
+    name: str | None = None
+
+    def __post_init__(self):
+        if self.kind not in (REVOLUTE, PRISMATIC):
+            raise ValueError(f"kind must be 'revolute' or 'prismatic', got {self.kind!r}")
+        axis = as_finite(self.axis, "axis", shape=(None,))
+        if axis.size == 2:
+            axis = np.append(axis, 0.0)  # a 2D axis lies in the plane z = 0
+        if axis.size != 3:
+            raise ValueError(f"axis must have 2 or 3 components, got {axis.tolist()}")
+        axis = tuple(float(a) for a in unit(axis, "axis"))
+        object.__setattr__(self, "axis", axis)
+        object.__setattr__(self, "length", as_scalar(self.length, "length", nonnegative=True))
+        object.__setattr__(self, "limits", _check_limits(self.limits))
+
+    @classmethod
+    def revolute(cls, length=1.0, axis=(0.0, 0.0, 1.0), limits=None, name=None) -> Joint:
+        """A rotation by ``q`` (radians) about ``axis``, then the link: ``length`` along local x.
+
+        >>> Joint.revolute(0.5).axis
+        (0.0, 0.0, 1.0)
+        """
+        return cls(REVOLUTE, axis, length, limits, name)
+
+    @classmethod
+    def prismatic(cls, axis=(1.0, 0.0, 0.0), limits=None, name=None, length=0.0) -> Joint:
+        """A translation by ``t`` (a length) along ``axis``, then ``length`` along local x.
+
+        >>> Joint.prismatic(axis=(0, 2, 0)).axis
+        (0.0, 1.0, 0.0)
+        """
+        return cls(PRISMATIC, axis, length, limits, name)
+
+    @property
+    def is_revolute(self) -> bool:
+        return self.kind == REVOLUTE
+
+
+def _check_transform(T, dim: int, name: str) -> np.ndarray:
+    """A rigid (d+1, d+1) transform; a (d,) vector is taken as a pure translation."""
+    if T is None:
+        return np.eye(dim + 1)
+    T = as_finite(T, name)
+    if T.shape == (dim,):
+        M = np.eye(dim + 1)
+        M[:dim, dim] = T
+        return M
+    if T.shape != (dim + 1, dim + 1):
+        raise ValueError(
+            f"{name} must be a ({dim + 1}, {dim + 1}) transform or a ({dim},) offset for a {dim}D chain, "
+            f"got shape {T.shape}"
+        )
+    R = T[:dim, :dim]
+    if not np.allclose(R.T @ R, np.eye(dim), atol=1e-9) or np.linalg.det(R) < 0:
+        raise ValueError(f"{name} must be rigid: its rotation block must be orthonormal with det +1")
+    if not np.allclose(T[dim], np.eye(dim + 1)[dim]):
+        raise ValueError(f"{name} must have last row {np.eye(dim + 1)[dim].tolist()}")
+    return T.copy()
+
+
+@dataclass(frozen=True, eq=False)
+class Chain:
+    """An immutable serial chain of joints in 2D or 3D.
+
+    Parameters
+    ----------
+    joints : sequence of Joint
+    dim : 2 or 3
+    base : (d+1, d+1) array_like, optional
+        World placement of the first joint. Default identity.
+    tip : (d+1, d+1) or (d,) array_like, optional
+        ``M0``: the end of the arm relative to the last joint's frame, after its link.
+
+    >>> arm = Chain([Joint.revolute(1.0), Joint.prismatic(axis=(1, 0, 0))], dim=2)
+    >>> arm.end_point([np.pi / 2, 0.5]).round(12)
+    array([0. , 1.5])
+    """
+
+    joints: tuple
+    dim: int = 2
+    base: np.ndarray | None = None
+    tip: np.ndarray | None = None
+    _c: dict = field(init=False, repr=False)
+
+    def __post_init__(self):
+        if self.dim not in (2, 3):
+            raise ValueError(f"dim must be 2 or 3, got {self.dim!r}")
+        joints = tuple(self.joints)
+        if not joints:
+            raise ValueError("joints must contain at least one Joint")
+        for i, j in enumerate(joints):
+            if not isinstance(j, Joint):
+                raise TypeError(f"joints[{i}] must be a Joint, got {type(j).__name__}")
+        object.__setattr__(self, "joints", joints)
+        d = self.dim
+        object.__setattr__(self, "base", _check_transform(self.base, d, "base"))
+        object.__setattr__(self, "tip", _check_transform(self.tip, d, "tip"))
+        self.base.setflags(write=False)
+        self.tip.setflags(write=False)
+        n = len(joints)
+        revolute = np.array([j.is_revolute for j in joints])
+        axes = np.array([j.axis for j in joints])
+        c = {"revolute": revolute, "lengths": np.array([j.length for j in joints])}
+        if d == 2:
+            sign = np.ones(n)
+            axis2 = np.zeros(n, dtype=complex)
+            for i, j in enumerate(joints):
+                a = np.array(j.axis)
+                if j.is_revolute:
+                    if abs(abs(a[2]) - 1.0) > 1e-12:
+                        raise ValueError(
+                            f"joints[{i}]: a revolute joint of a 2D chain must rotate about z, got axis {j.axis}"
+                        )
+                    sign[i] = np.sign(a[2])
+                else:
+                    if abs(a[2]) > 1e-12:
+                        raise ValueError(
+                            f"joints[{i}]: a prismatic joint of a 2D chain needs an axis in the plane, got {j.axis}"
+                        )
+                    axis2[i] = a[0] + 1j * a[1]
+            c["sign"] = np.where(revolute, sign, 0.0)
+            c["axis2"] = axis2
+            c["base_angle"] = np.arctan2(self.base[1, 0], self.base[0, 0])
+            c["base_pos"] = self.base[0, 2] + 1j * self.base[1, 2]
+            c["tip_angle"] = np.arctan2(self.tip[1, 0], self.tip[0, 0])
+            c["tip_pos"] = self.tip[0, 2] + 1j * self.tip[1, 2]
+        else:
+            c["axes"] = axes
+            c["K"] = np.array([skew(a) for a in axes])
+            c["K2"] = np.einsum("nij,njk->nik", c["K"], c["K"])
+        limits = np.array([j.limits for j in joints], dtype=float)
+        limits.setflags(write=False)
+        c["limits"] = limits
+        object.__setattr__(self, "_c", c)
+
+    # -- description --------------------------------------------------------------------
+    @property
+    def n(self) -> int:
+        """Number of joints (length of ``q``)."""
+        return len(self.joints)
+
+    @property
+    def limits(self) -> np.ndarray:
+        """``(n, 2)`` array of ``(lo, hi)``; unlimited joints have ``(-inf, inf)``."""
+        return self._c["limits"]
+
+    @property
+    def lengths(self) -> np.ndarray:
+        """``(n,)`` fixed link lengths."""
+        return self._c["lengths"].copy()
+
+    @property
+    def names(self) -> list[str]:
+        """Joint names, ``q1``, ``q2``, ... (or ``t1`` for prismatic) where none was given."""
+        return [j.name or f"{'q' if j.is_revolute else 't'}{i + 1}" for i, j in enumerate(self.joints)]
+
+    @property
+    def revolute(self) -> np.ndarray:
+        """``(n,)`` bool mask of the revolute joints."""
+        return self._c["revolute"].copy()
+
+    @property
+    def reach(self) -> float:
+        """Upper bound on the distance from base to end: sum of link lengths (revolute-only chains)."""
+        return float(self._c["lengths"].sum() + np.linalg.norm(self.tip[: self.dim, self.dim]))
+
+    def __repr__(self) -> str:
+        kinds = "".join("R" if j.is_revolute else "P" for j in self.joints)
+        return f"Chain({self.dim}D, {self.n} joints {kinds}, lengths={self._c['lengths'].round(4).tolist()})"
+
+    def with_limits(self, limits) -> Chain:
+        """A copy of this chain with new joint limits ``(n, 2)`` (rows may be None).
+
+        >>> planar_chain([1, 1]).with_limits([(0, 1), None]).limits[0].tolist()
+        [0.0, 1.0]
+        """
+        rows = _limit_rows(limits, self.n)
+        joints = [
+            Joint(j.kind, j.axis, j.length, rows[i], j.name) for i, j in enumerate(self.joints)
+        ]
+        return Chain(joints, dim=self.dim, base=self.base, tip=self.tip)
+
+    def within_limits(self, q, *, tol: float = 0.0) -> bool | np.ndarray:
+        """True where every joint of ``q`` (or of each row of ``Q``) lies in its limits."""
+        q = as_q(q, self.n)
+        lo, hi = self.limits[:, 0], self.limits[:, 1]
+        return np.all((q >= lo - tol) & (q <= hi + tol), axis=-1)
+
+    # -- kinematics core ------------------------------------------------------------------
+    def _planar(self, q):
+        """Angles and positions of a 2D chain as complex numbers, batch-first."""
+        c = self._c
+        theta = c["base_angle"] + np.cumsum(q * c["sign"], axis=-1)  # orientation after joint i
+        local = c["lengths"] + np.where(c["revolute"], 0.0, q) * c["axis2"]
+        steps = np.exp(1j * theta) * local
+        p = np.empty(q.shape[:-1] + (self.n + 1,), dtype=complex)
+        p[..., 0] = c["base_pos"]
+        np.cumsum(steps, axis=-1, out=p[..., 1:])
+        p[..., 1:] += c["base_pos"]
+        end = p[..., -1] + np.exp(1j * theta[..., -1]) * c["tip_pos"]
+        return theta, p, end
+
+    def _spatial(self, q):
+        """Rotations (…, n+1, 3, 3) and positions (…, n+1, 3) of every frame of a 3D chain."""
+        c = self._c
+        batch = q.shape[:-1]
+        R = np.empty(batch + (self.n + 1, 3, 3))
+        p = np.empty(batch + (self.n + 1, 3))
+        Rk = np.broadcast_to(self.base[:3, :3], batch + (3, 3))
+        pk = np.broadcast_to(self.base[:3, 3], batch + (3,))
+        I3 = np.eye(3)
+        for k, j in enumerate(self.joints):
+            R[..., k, :, :] = Rk
+            p[..., k, :] = pk
+            x = q[..., k, None, None]
+            if j.is_revolute:
+                Rk = Rk @ (I3 + np.sin(x) * c["K"][k] + (1.0 - np.cos(x)) * c["K2"][k])
+                pk = pk + Rk[..., :, 0] * j.length
+            else:
+                step = q[..., k, None] * c["axes"][k] + np.array([j.length, 0.0, 0.0])
+                pk = pk + np.einsum("...ij,...j->...i", Rk, step)
+        R[..., self.n, :, :] = Rk
+        p[..., self.n, :] = pk
+        return R, p
+
+    def _end_spatial(self, R, p):
+        return p[..., -1, :] + R[..., -1, :, :] @ self.tip[:3, 3]
+
+    # -- public kinematics ----------------------------------------------------------------
+    def frames(self, q) -> np.ndarray:
+        """World frame of every joint (before its own motion), base first, end (with M0) last.
+
+        Returns ``(n+1, d+1, d+1)`` (or ``(B, n+1, d+1, d+1)`` for a batch ``Q``).
+
+        >>> planar_chain([1, 2]).frames([0, 0])[:, :2, 2]
+        array([[0., 0.],
+               [1., 0.],
+               [3., 0.]])
+        """
+        q = as_q(q, self.n)
+        d = self.dim
+        out = np.zeros(q.shape[:-1] + (self.n + 1, d + 1, d + 1))
+        out[..., d, d] = 1.0
+        if d == 2:
+            theta, p, end = self._planar(q)
+            before = np.concatenate(
+                [np.broadcast_to(self._c["base_angle"], q.shape[:-1] + (1,)), theta], axis=-1
+            )[..., : self.n + 1]
+            angles = before.copy()
+            angles[..., -1] = theta[..., -1] + self._c["tip_angle"]
+            pos = p.copy()
+            pos[..., -1] = end
+            ca, sa = np.cos(angles), np.sin(angles)
+            out[..., 0, 0], out[..., 0, 1], out[..., 1, 0], out[..., 1, 1] = ca, -sa, sa, ca
+            out[..., 0, 2], out[..., 1, 2] = pos.real, pos.imag
+        else:
+            R, p = self._spatial(q)
+            out[..., :3, :3] = R
+            out[..., :3, 3] = p
+            out[..., -1, :, :] = out[..., -1, :, :] @ self.tip
+        return out
+
+    def joint_positions(self, q) -> np.ndarray:
+        """Position of every joint and, last, of the end point: ``(n+1, d)`` (batched ``(B, n+1, d)``).
+
+        >>> planar_chain([1, 1]).joint_positions([np.pi / 2, 0]).round(12)
+        array([[0., 0.],
+               [0., 1.],
+               [0., 2.]])
+        """
+        q = as_q(q, self.n)
+        if self.dim == 2:
+            _, p, end = self._planar(q)
+            p = p.copy()
+            p[..., -1] = end
+            return np.stack([p.real, p.imag], axis=-1)
+        R, p = self._spatial(q)
+        p[..., -1, :] = self._end_spatial(R, p)
+        return p
+
+    def end_point(self, q) -> np.ndarray:
+        """f(Q): the end point ``(d,)``, or ``(B, d)`` for a batch.
+
+        >>> planar_chain([1, 1]).end_point([[0, 0], [np.pi, 0]]).round(12)
+        array([[ 2.,  0.],
+               [-2.,  0.]])
+        """
+        q = as_q(q, self.n)
+        if self.dim == 2:
+            end = self._planar(q)[2]
+            return np.stack([end.real, end.imag], axis=-1)
+        return self._end_spatial(*self._spatial(q))
+
+    def end_angle(self, q):
+        """Orientation of the end frame of a 2D chain, in radians (not wrapped).
+
+        >>> float(planar_chain([1, 1]).end_angle([0.5, 0.25]))
+        0.75
+        """
+        if self.dim != 2:
+            raise ValueError("end_angle is for 2D chains; use frames(q)[-1][:3, :3] in 3D")
+        q = as_q(q, self.n)
+        theta = self._c["base_angle"] + np.cumsum(q * self._c["sign"], axis=-1)
+        return theta[..., -1] + self._c["tip_angle"]
+
+    def _jacobian_columns(self, q, i_link=None, s=1.0):
+        """Point (…, d) and its position Jacobian (…, d, n), for the end or a point of a link."""
+        c = self._c
+        n = self.n
+        if self.dim == 2:
+            theta, p, end = self._planar(q)
+            if i_link is not None:
+                end = (1.0 - s) * p[..., i_link] + s * (p[..., i_link + 1] if i_link < n - 1 else end)
+            rev = 1j * (end[..., None] - p[..., :n]) * c["sign"]
+            pri = np.exp(1j * theta) * c["axis2"]
+            cols = np.where(c["revolute"], rev, pri)
+            if i_link is not None:
+                if not c["revolute"][i_link]:
+                    cols[..., i_link] *= s
+                cols[..., i_link + 1 :] = 0.0
+            J = np.stack([cols.real, cols.imag], axis=-2)
+            return np.stack([end.real, end.imag], axis=-1), J
+        R, p = self._spatial(q)
+        end = self._end_spatial(R, p)
+        if i_link is not None:
+            nxt = p[..., i_link + 1, :] if i_link < n - 1 else end
+            end = (1.0 - s) * p[..., i_link, :] + s * nxt
+        w = np.einsum("...nij,nj->...ni", R[..., :n, :, :], c["axes"])
+        rev = np.cross(w, end[..., None, :] - p[..., :n, :])
+        cols = np.where(c["revolute"][:, None], rev, w)
+        if i_link is not None:
+            if not c["revolute"][i_link]:
+                cols[..., i_link, :] *= s
+            cols[..., i_link + 1 :, :] = 0.0
+        return end, np.swapaxes(cols, -1, -2)
+
+    def jacobian(self, q) -> np.ndarray:
+        """Position Jacobian of the end point in world coordinates: ``(d, n)`` (batched ``(B, d, n)``).
+
+        Revolute column ``i``: ``axis_i x (p_end - p_i)``; prismatic column: ``axis_i``,
+        both in world coordinates, per radian and per unit length.
+
+        >>> planar_chain([1.0]).jacobian([0.0])
+        array([[0.],
+               [1.]])
+        """
+        return self._jacobian_columns(as_q(q, self.n))[1]
+
+    def end_point_and_jacobian(self, q):
+        """``(end_point(q), jacobian(q))`` computed together, for solvers.
+
+        >>> p, J = planar_chain([1.0]).end_point_and_jacobian([0.0])
+        >>> p.tolist(), J.shape
+        ([1.0, 0.0], (2, 1))
+        """
+        return self._jacobian_columns(as_q(q, self.n))
+
+    def angular_jacobian(self, q) -> np.ndarray:
+        """Jacobian of the end orientation: ``(1, n)`` in 2D (radians per unit), ``(3, n)`` in 3D.
+
+        >>> planar_chain([1, 1]).angular_jacobian([0, 0])
+        array([[1., 1.]])
+        """
+        q = as_q(q, self.n)
+        c = self._c
+        if self.dim == 2:
+            return np.broadcast_to(c["sign"], q.shape[:-1] + (1, self.n)).copy()
+        R, _ = self._spatial(q)
+        w = np.einsum("...nij,nj->...ni", R[..., : self.n, :, :], c["axes"])
+        w = np.where(c["revolute"][:, None], w, 0.0)
+        return np.swapaxes(w, -1, -2)
+
+    def _check_link(self, i, s):
+        if isinstance(i, bool) or not isinstance(i, (int, np.integer)) or not 0 <= i < self.n:
+            raise ValueError(f"i must be a link index in 0..{self.n - 1}, got {i!r}")
+        s = as_scalar(s, "s")
+        if not 0.0 <= s <= 1.0:
+            raise ValueError(f"s must be a fraction of the link in [0, 1], got {s}")
+        return int(i), s
+
+    def point_on_link(self, q, i, s) -> np.ndarray:
+        """The point at fraction ``s`` of link ``i`` (from joint ``i`` to the next joint or end).
+
+        >>> planar_chain([2, 2]).point_on_link([0, 0], 1, 0.5)
+        array([3., 0.])
+        """
+        i, s = self._check_link(i, s)
+        return self._jacobian_columns(as_q(q, self.n), i, s)[0]
+
+    def jacobian_at(self, q, i, s) -> np.ndarray:
+        """Jacobian ``(d, n)`` of :meth:`point_on_link`; columns after joint ``i`` are zero.
+
+        >>> planar_chain([2, 2]).jacobian_at([0, 0], 0, 0.5)
+        array([[0., 0.],
+               [1., 0.]])
+        """
+        i, s = self._check_link(i, s)
+        return self._jacobian_columns(as_q(q, self.n), i, s)[1]
+
+    def point_and_jacobian_at(self, q, i, s):
+        """``(point_on_link(q, i, s), jacobian_at(q, i, s))`` computed together."""
+        i, s = self._check_link(i, s)
+        return self._jacobian_columns(as_q(q, self.n), i, s)
+
+
+def _limit_rows(limits, n: int):
+    if limits is None:
+        return [(-np.inf, np.inf)] * n
+    if isinstance(limits, np.ndarray) and limits.ndim == 1 and limits.shape == (2,) and n != 2:
+        limits = [limits] * n
+    rows = list(limits)
+    if len(rows) == 2 and n != 2 and all(np.isscalar(v) for v in rows):
+        rows = [tuple(rows)] * n  # one (lo, hi) pair for every joint
+    if len(rows) != n:
+        raise ValueError(f"limits must have one (lo, hi) row per joint ({n}), got {len(rows)} rows")
+    return [_check_limits(r, f"limits[{i}]") for i, r in enumerate(rows)]
+
+
+def planar_chain(lengths, limits=None, *, base=None, tip=None) -> Chain:
+    """A 2D chain of revolute joints about z with the given link lengths.
+
+    ``limits`` is None, one ``(lo, hi)`` pair for all joints, or one row per joint (a row may be None).
+
+    >>> planar_chain([1, 0.5], limits=[(-1, 1), (0, np.pi)]).limits.tolist()
+    [[-1.0, 1.0], [0.0, 3.141592653589793]]
+    """
+    lengths = as_finite(lengths, "lengths", shape=(None,))
+    if lengths.size == 0:
+        raise ValueError("lengths must contain at least one link length")
+    if np.any(lengths <= 0):
+        raise ValueError(f"lengths must all be > 0, got {lengths.tolist()}")
+    rows = _limit_rows(limits, lengths.size)
+    joints = [Joint.revolute(float(l_), limits=rows[i]) for i, l_ in enumerate(lengths)]
+    return Chain(joints, dim=2, base=base, tip=tip)
+
+
+def numerical_jacobian(f, q, h: float = 1e-6) -> np.ndarray:
+    """Central-difference Jacobian ``(d, n)`` of ``f`` at ``q``: column j = (f(q+h e_j) - f(q-h e_j)) / 2h.
+
+    >>> arm = planar_chain([1, 1])
+    >>> np.allclose(numerical_jacobian(arm.end_point, [0.3, 0.4]), arm.jacobian([0.3, 0.4]))
+    True
+    """
+    q = as_finite(q, "q", shape=(None,))
+    h = as_scalar(h, "h", positive=True)
+    cols = []
+    for j in range(q.size):
+        dq = np.zeros_like(q)
+        dq[j] = h
+        cols.append((np.asarray(f(q + dq), dtype=float) - np.asarray(f(q - dq), dtype=float)) / (2 * h))
+    return np.stack(cols, axis=-1)
