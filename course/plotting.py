@@ -1,0 +1,248 @@
+"""Figures for the chapters: chains, targets, limits, workspaces, convergence, animations.
+
+Every function draws on an axes it is given and returns the artists it made; none calls
+``plt.show()``. 2D chains draw on ordinary axes, 3D chains on ``projection="3d"`` axes.
+
+>>> import matplotlib
+>>> matplotlib.use("Agg")
+>>> import matplotlib.pyplot as plt
+>>> from course import planar_chain
+>>> fig, ax = plt.subplots()
+>>> artists = draw_chain(ax, planar_chain([1, 1]), [0.3, 0.6])
+>>> sorted(artists)
+['joints', 'links']
+>>> plt.close(fig)
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from matplotlib import animation as mpl_animation
+from matplotlib.patches import Arc, Ellipse
+
+from ._validate import as_finite, as_q
+
+__all__ = [
+    "draw_chain",
+    "draw_target",
+    "draw_limits",
+    "draw_workspace",
+    "draw_manipulability",
+    "plot_convergence",
+    "animate",
+    "setup_axes",
+]
+
+LINK_COLOR = "#1f5fa8"
+JOINT_COLOR = "#222222"
+TARGET_COLOR = "#d62728"
+LIMIT_COLOR = "#2ca02c"
+ON_LIMIT_COLOR = "#d62728"
+
+
+def setup_axes(ax, chain, *, margin: float = 0.15, grid: bool = True):
+    """Square axes around the chain's reach, labelled in world units.
+
+    >>> import matplotlib.pyplot as plt
+    >>> from course import planar_chain
+    >>> fig, ax = plt.subplots(); setup_axes(ax, planar_chain([1, 1]))
+    >>> [round(float(v), 6) for v in ax.get_xlim()]
+    [-2.3, 2.3]
+    >>> plt.close(fig)
+    """
+    r = chain.reach * (1.0 + margin)
+    cx, cy = chain.base[0, chain.dim], chain.base[1, chain.dim]
+    ax.set_xlim(cx - r, cx + r)
+    ax.set_ylim(cy - r, cy + r)
+    if chain.dim == 3:
+        cz = chain.base[2, 3]
+        ax.set_zlim(cz - r, cz + r)
+        ax.set_zlabel("z")
+    else:
+        ax.set_aspect("equal", adjustable="box")
+    ax.set_xlabel("x")
+    ax.set_ylabel("y")
+    if grid:
+        ax.grid(True, alpha=0.3)
+
+
+def draw_chain(
+    ax,
+    chain,
+    q,
+    *,
+    color: str = LINK_COLOR,
+    alpha: float = 1.0,
+    linewidth: float = 4.0,
+    joint_size: float = 40.0,
+    label: str | None = None,
+    show_end: bool = True,
+    zorder: float = 2.0,
+) -> dict:
+    """Draw the links as a polyline and the joints as dots; returns ``{"links", "joints"}``.
+
+    Parameters
+    ----------
+    ax : matplotlib axes (``projection="3d"`` for a 3D chain)
+    chain : Chain
+    q : (n,) array_like
+        Joint parameters (radians, lengths).
+    color, alpha, linewidth, joint_size, label
+        Styling; pass ``alpha=0.3`` for a "ghost" pose.
+    """
+    q = as_q(q, chain.n, batch=False)
+    P = chain.joint_positions(q)
+    coords = [P[:, k] for k in range(chain.dim)]
+    (links,) = ax.plot(*coords, "-", color=color, lw=linewidth, alpha=alpha, label=label,
+                       solid_capstyle="round", zorder=zorder)
+    pts = P if show_end else P[:-1]
+    if chain.dim == 3:
+        joints = ax.scatter(*[pts[:, k] for k in range(3)], s=joint_size, color=JOINT_COLOR, alpha=alpha,
+                            zorder=zorder + 0.1, depthshade=False)
+    else:
+        joints = ax.scatter(pts[:, 0], pts[:, 1], s=joint_size, color=JOINT_COLOR, alpha=alpha,
+                            zorder=zorder + 0.1)
+    return {"links": links, "joints": joints}
+
+
+def draw_target(ax, target, *, color: str = TARGET_COLOR, size: float = 160.0, label: str | None = "target"):
+    """Mark a target point with a cross; returns the scatter artist.
+
+    >>> import matplotlib.pyplot as plt
+    >>> fig, ax = plt.subplots(); a = draw_target(ax, [1, 1]); a.get_offsets().tolist()
+    [[1.0, 1.0]]
+    >>> plt.close(fig)
+    """
+    t = as_finite(target, "target", shape=(None,))
+    if t.size not in (2, 3):
+        raise ValueError(f"target must have 2 or 3 coordinates, got {t.size}")
+    return ax.scatter(*[[v] for v in t], marker="X", s=size, color=color, zorder=5, label=label)
+
+
+def draw_limits(ax, chain, q, *, radius: float | None = None, tol: float = 1e-9) -> list:
+    """Draw each limited joint's allowed range as an arc (2D); joints sitting on a limit turn red.
+
+    Returns the list of arc patches (one per limited joint).
+    """
+    if chain.dim != 2:
+        raise ValueError("draw_limits draws arcs for 2D chains only")
+    q = as_q(q, chain.n, batch=False)
+    frames = chain.frames(q)
+    radius = radius if radius is not None else 0.25 * float(np.min(chain.lengths[chain.lengths > 0], initial=1.0))
+    arcs = []
+    for i, (lo, hi) in enumerate(chain.limits):
+        if not chain.joints[i].is_revolute or not (np.isfinite(lo) and np.isfinite(hi)):
+            continue
+        F = frames[i]
+        sign = np.sign(chain.joints[i].axis[2])
+        parent = np.degrees(np.arctan2(F[1, 0], F[0, 0]))
+        a0, a1 = sorted((parent + sign * np.degrees(lo), parent + sign * np.degrees(hi)))
+        on_limit = q[i] <= lo + tol or q[i] >= hi - tol
+        arc = Arc((F[0, 2], F[1, 2]), 2 * radius, 2 * radius, theta1=a0, theta2=a1,
+                  color=ON_LIMIT_COLOR if on_limit else LIMIT_COLOR, lw=2.5 if on_limit else 1.5, zorder=3)
+        ax.add_patch(arc)
+        arcs.append(arc)
+    return arcs
+
+
+def draw_workspace(ax, chain, *, samples: int = 4000, seed: int = 0, color: str = "#999999", **kwargs):
+    """Scatter the end points of random poses within the limits: the reachable workspace.
+
+    Unlimited joints are sampled in [-pi, pi) (revolute) or [-1, 1] (prismatic).
+    """
+    rng = np.random.default_rng(seed)
+    lo = np.where(np.isfinite(chain.limits[:, 0]), chain.limits[:, 0], np.where(chain.revolute, -np.pi, -1.0))
+    hi = np.where(np.isfinite(chain.limits[:, 1]), chain.limits[:, 1], np.where(chain.revolute, np.pi, 1.0))
+    Q = rng.uniform(lo, hi, size=(samples, chain.n))
+    P = chain.end_point(Q)
+    kwargs.setdefault("s", 2)
+    kwargs.setdefault("alpha", 0.3)
+    return ax.scatter(*[P[:, k] for k in range(chain.dim)], color=color, zorder=0, **kwargs)
+
+
+def draw_manipulability(ax, chain, q, *, scale: float = 0.3, color: str = "#9467bd"):
+    """The manipulability ellipse of a 2D chain at the end point: axes U_i * s_i of J = U S V^T.
+
+    A thin ellipse means the arm can hardly move in one direction: J is ill-conditioned.
+    """
+    if chain.dim != 2:
+        raise ValueError("draw_manipulability is for 2D chains")
+    p, J = chain.end_point_and_jacobian(as_q(q, chain.n, batch=False))
+    U, s, _ = np.linalg.svd(J)
+    angle = np.degrees(np.arctan2(U[1, 0], U[0, 0]))
+    ell = Ellipse(p, 2 * scale * s[0], 2 * scale * (s[1] if s.size > 1 else 0.0), angle=angle,
+                  fill=False, color=color, lw=1.5, zorder=4)
+    ax.add_patch(ell)
+    return ell
+
+
+def plot_convergence(ax, results, *, labels=None, tol: float | None = None, log: bool = True):
+    """Error per iteration for one IKResult (or a list of them), from their history.
+
+    ``results`` may also be plain sequences of errors. Returns the line artists.
+    """
+    if not isinstance(results, (list, tuple)) or (results and np.isscalar(results[0])):
+        results = [results]
+    lines = []
+    for k, r in enumerate(results):
+        if hasattr(r, "history"):
+            errors = [h.error for h in r.history] if r.history else [r.error]
+        else:
+            errors = list(np.asarray(r, dtype=float))
+        label = labels[k] if labels is not None else getattr(r, "method", None)
+        (line,) = ax.plot(np.arange(len(errors)), errors, "-", lw=1.8, label=label)
+        lines.append(line)
+    if log:
+        ax.set_yscale("log")
+    if tol is not None:
+        ax.axhline(tol, color="k", ls=":", lw=1, label="tol")
+    ax.set_xlabel("iteration")
+    ax.set_ylabel("|E| = |target - f(Q)|")
+    ax.grid(True, which="both", alpha=0.3)
+    if any(line.get_label() and not line.get_label().startswith("_") for line in lines) or tol is not None:
+        ax.legend()
+    return lines
+
+
+def animate(chain, Q, *, targets=None, interval: int = 40, trail: bool = True, ax=None, title=None):
+    """A matplotlib animation of the chain through the poses ``Q`` (B, n), optionally with targets.
+
+    Display it inline with ``HTML(anim.to_jshtml())``.
+    """
+    import matplotlib.pyplot as plt
+
+    Q = as_q(Q, chain.n)
+    if Q.ndim != 2:
+        raise ValueError(f"Q must have shape (frames, {chain.n}), got {Q.shape}")
+    if ax is None:
+        fig = plt.figure(figsize=(5, 5))
+        ax = fig.add_subplot(projection="3d" if chain.dim == 3 else None)
+    fig = ax.figure
+    setup_axes(ax, chain)
+    if title:
+        ax.set_title(title)
+    P = chain.joint_positions(Q)  # (frames, n+1, d)
+    (links,) = ax.plot(*[P[0, :, k] for k in range(chain.dim)], "-o", color=LINK_COLOR, lw=4, ms=5)
+    ends = P[:, -1, :]
+    (path,) = ax.plot(*[ends[:1, k] for k in range(chain.dim)], "-", color="#ff7f0e", lw=1)
+    tgt = None
+    if targets is not None:
+        T = as_finite(targets, "targets", shape=(Q.shape[0], chain.dim))
+        (tgt,) = ax.plot(*[T[:1, k] for k in range(chain.dim)], "X", color=TARGET_COLOR, ms=10)
+
+    def update(k):
+        if chain.dim == 3:
+            links.set_data_3d(*[P[k, :, j] for j in range(3)])
+            if trail:
+                path.set_data_3d(*[ends[: k + 1, j] for j in range(3)])
+            if tgt is not None:
+                tgt.set_data_3d(*[T[k : k + 1, j] for j in range(3)])
+        else:
+            links.set_data(P[k, :, 0], P[k, :, 1])
+            if trail:
+                path.set_data(ends[: k + 1, 0], ends[: k + 1, 1])
+            if tgt is not None:
+                tgt.set_data(T[k : k + 1, 0], T[k : k + 1, 1])
+        return [a for a in (links, path, tgt) if a is not None]
+
+    return mpl_animation.FuncAnimation(fig, update, frames=Q.shape[0], interval=interval, blit=False)

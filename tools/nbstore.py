@@ -1,0 +1,52 @@
+"""Execute chapter notebooks in a fresh kernel and store only the outputs nbval compares.
+
+Usage: ``python tools/nbstore.py notebooks/05-iterative-solver.ipynb [...]``
+
+Cells marked ``# NBVAL_CHECK_OUTPUT`` (or tagged ``nbval-check-output``) keep their fresh
+outputs; every other cell is stripped, as the style guide asks. Execution counts are
+cleared. The file is replaced atomically, only after the whole notebook ran without error.
+"""
+
+from __future__ import annotations
+
+import os
+import sys
+import tempfile
+from pathlib import Path
+
+import nbformat
+from nbclient import NotebookClient
+
+
+def is_checked(cell) -> bool:
+    return "NBVAL_CHECK_OUTPUT" in cell.source or "nbval-check-output" in cell.metadata.get("tags", [])
+
+
+def store(path: Path, timeout: int = 300) -> None:
+    nb = nbformat.read(path, as_version=4)
+    resources = {"metadata": {"path": str(path.parent)}}
+    client = NotebookClient(nb, timeout=timeout, kernel_name="python3", resources=resources)
+    client.execute()
+    for cell in nb.cells:
+        if cell.cell_type != "code":
+            continue
+        cell.execution_count = None
+        if is_checked(cell):
+            for out in cell.outputs:
+                if "execution_count" in out:
+                    out["execution_count"] = None
+        else:
+            cell.outputs = []
+    nb.metadata.pop("widgets", None)
+    fd, tmp = tempfile.mkstemp(dir=path.parent, suffix=".ipynb.tmp")
+    with os.fdopen(fd, "w", encoding="utf-8") as fh:
+        nbformat.write(nb, fh)
+    os.replace(tmp, path)
+
+
+if __name__ == "__main__":
+    if len(sys.argv) < 2:
+        sys.exit(__doc__)
+    for arg in sys.argv[1:]:
+        store(Path(arg))
+        print(f"stored checked outputs of {arg}")
