@@ -22,7 +22,7 @@ exercises:
 	$(PY) -m course.authoring
 
 html:
-	$(PY) -m course.html notebooks _build/html
+	$(PY) tools/build_html.py --out _build/html
 
 bench:
 	for f in benchmarks/bench_*.py; do echo "== $$f"; $(PY) $$f || exit 1; done

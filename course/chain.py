@@ -20,6 +20,7 @@ array([[-1., -1.],
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -180,11 +181,16 @@ class Chain:
                         )
                     axis2[i] = a[0] + 1j * a[1]
             c["sign"] = np.where(revolute, sign, 0.0)
-            c["axis2"] = axis2
-            c["base_angle"] = np.arctan2(self.base[1, 0], self.base[0, 0])
-            c["base_pos"] = self.base[0, 2] + 1j * self.base[1, 2]
-            c["tip_angle"] = np.arctan2(self.tip[1, 0], self.tip[0, 0])
-            c["tip_pos"] = self.tip[0, 2] + 1j * self.tip[1, 2]
+            c["ax"], c["ay"] = axis2.real.copy(), axis2.imag.copy()  # prismatic axes (0 for revolute)
+            c["prismatic"] = (~revolute).astype(float)
+            c["base_angle"] = float(np.arctan2(self.base[1, 0], self.base[0, 0]))
+            c["bx"], c["by"] = float(self.base[0, 2]), float(self.base[1, 2])
+            c["tip_angle"] = float(np.arctan2(self.tip[1, 0], self.tip[0, 0]))
+            c["tx"], c["ty"] = float(self.tip[0, 2]), float(self.tip[1, 2])
+            c["has_tip"] = c["tx"] != 0.0 or c["ty"] != 0.0
+            c["all_revolute"] = bool(revolute.all())
+            # the common planar arm: revolute joints about +z only, so theta = base_angle + cumsum(q)
+            c["plain"] = c["all_revolute"] and bool(np.all(sign == 1.0))
         else:
             c["axes"] = axes
             c["K"] = np.array([skew(a) for a in axes])
@@ -248,18 +254,56 @@ class Chain:
         return np.all((q >= lo - tol) & (q <= hi + tol), axis=-1)
 
     # -- kinematics core ------------------------------------------------------------------
-    def _planar(self, q):
-        """Angles and positions of a 2D chain as complex numbers, batch-first."""
+    def _q(self, q) -> np.ndarray:
+        """``as_q`` with a fast path for float arrays of the right shape (never copied, never written)."""
+        if type(q) is np.ndarray and q.dtype == np.float64 and 1 <= q.ndim <= 2 and q.shape[-1] == self.n:
+            finite = math.isfinite(q.dot(q)) if q.ndim == 1 else bool(np.isfinite(q).all())
+            if finite:
+                return q
+        return as_q(q, self.n)  # converts, or raises naming q (a huge finite q passes here)
+
+    def _planar_steps(self, q, keep_theta: bool = False):
+        """The world steps of the links of a 2D chain, and the tip's offset, batch-first.
+
+        Returns ``theta, co, si, sx, sy, tx, ty``: ``theta[k]`` (…, n) is the orientation of
+        link ``k`` (after joint ``k``; None unless ``keep_theta``), ``co, si`` its cosine and
+        sine (None for an all-revolute chain, whose steps consume them), joint ``k + 1`` sits
+        at ``base + sum(step[:k + 1])`` and the end point at ``base + sum(step) + (tx, ty)``.
+        Temporaries are reused in place: the batched cost is mostly the 2n sines and cosines.
+        """
         c = self._c
-        theta = c["base_angle"] + np.cumsum(q * c["sign"], axis=-1)  # orientation after joint i
-        local = c["lengths"] + np.where(c["revolute"], 0.0, q) * c["axis2"]
-        steps = np.exp(1j * theta) * local
-        p = np.empty(q.shape[:-1] + (self.n + 1,), dtype=complex)
-        p[..., 0] = c["base_pos"]
-        np.cumsum(steps, axis=-1, out=p[..., 1:])
-        p[..., 1:] += c["base_pos"]
-        end = p[..., -1] + np.exp(1j * theta[..., -1]) * c["tip_pos"]
-        return theta, p, end
+        theta = np.add.accumulate(q if c["plain"] else q * c["sign"], axis=-1)
+        if c["base_angle"] != 0.0:
+            theta += c["base_angle"]
+        co = np.cos(theta)
+        si = np.sin(theta) if keep_theta else np.sin(theta, out=theta)
+        if not keep_theta:
+            theta = None
+        tx, ty = self._planar_tip(co, si)
+        L = c["lengths"]
+        if c["all_revolute"]:
+            co *= L
+            si *= L
+            return theta, None, None, co, si, tx, ty
+        t = q * c["prismatic"]
+        u, v = L + t * c["ax"], t * c["ay"]  # the step in the link's frame
+        return theta, co, si, co * u - si * v, si * u + co * v, tx, ty
+
+    def _planar_tip(self, co, si):
+        """World offset of the end point (M0) from the end of the last link."""
+        c = self._c
+        if not c["has_tip"]:
+            return 0.0, 0.0
+        cl, sl = co[..., -1], si[..., -1]
+        return cl * c["tx"] - sl * c["ty"], sl * c["tx"] + cl * c["ty"]
+
+    def _planar_positions(self, sx, sy):
+        """Joint positions (…, n+1) relative to the base position, last = end of the last link."""
+        shape = sx.shape[:-1] + (self.n + 1,)
+        px, py = np.zeros(shape), np.zeros(shape)
+        np.add.accumulate(sx, axis=-1, out=px[..., 1:])
+        np.add.accumulate(sy, axis=-1, out=py[..., 1:])
+        return px, py
 
     def _spatial(self, q):
         """Rotations (…, n+1, 3, 3) and positions (…, n+1, 3) of every frame of a 3D chain."""
@@ -298,22 +342,22 @@ class Chain:
                [1., 0.],
                [3., 0.]])
         """
-        q = as_q(q, self.n)
+        q = self._q(q)
         d = self.dim
         out = np.zeros(q.shape[:-1] + (self.n + 1, d + 1, d + 1))
         out[..., d, d] = 1.0
         if d == 2:
-            theta, p, end = self._planar(q)
-            before = np.concatenate(
-                [np.broadcast_to(self._c["base_angle"], q.shape[:-1] + (1,)), theta], axis=-1
-            )[..., : self.n + 1]
-            angles = before.copy()
-            angles[..., -1] = theta[..., -1] + self._c["tip_angle"]
-            pos = p.copy()
-            pos[..., -1] = end
+            theta, _, _, sx, sy, tx, ty = self._planar_steps(q, keep_theta=True)
+            px, py = self._planar_positions(sx, sy)
+            px[..., -1] += tx
+            py[..., -1] += ty
+            angles = np.empty(q.shape[:-1] + (self.n + 1,))
+            angles[..., 0] = self._c["base_angle"]
+            angles[..., 1:] = theta
+            angles[..., -1] += self._c["tip_angle"]
             ca, sa = np.cos(angles), np.sin(angles)
             out[..., 0, 0], out[..., 0, 1], out[..., 1, 0], out[..., 1, 1] = ca, -sa, sa, ca
-            out[..., 0, 2], out[..., 1, 2] = pos.real, pos.imag
+            out[..., 0, 2], out[..., 1, 2] = px + self._c["bx"], py + self._c["by"]
         else:
             R, p = self._spatial(q)
             out[..., :3, :3] = R
@@ -329,12 +373,16 @@ class Chain:
                [0., 1.],
                [0., 2.]])
         """
-        q = as_q(q, self.n)
+        q = self._q(q)
         if self.dim == 2:
-            _, p, end = self._planar(q)
-            p = p.copy()
-            p[..., -1] = end
-            return np.stack([p.real, p.imag], axis=-1)
+            _, _, _, sx, sy, tx, ty = self._planar_steps(q)
+            px, py = self._planar_positions(sx, sy)
+            out = np.empty(q.shape[:-1] + (self.n + 1, 2))
+            out[..., 0] = px + self._c["bx"]
+            out[..., 1] = py + self._c["by"]
+            out[..., -1, 0] += tx
+            out[..., -1, 1] += ty
+            return out
         R, p = self._spatial(q)
         p[..., -1, :] = self._end_spatial(R, p)
         return p
@@ -346,10 +394,13 @@ class Chain:
         array([[ 2.,  0.],
                [-2.,  0.]])
         """
-        q = as_q(q, self.n)
+        q = self._q(q)
         if self.dim == 2:
-            end = self._planar(q)[2]
-            return np.stack([end.real, end.imag], axis=-1)
+            c = self._c
+            _, _, _, sx, sy, tx, ty = self._planar_steps(q)
+            ex = np.add.reduce(sx, axis=-1) + (c["bx"] + tx)
+            ey = np.add.reduce(sy, axis=-1) + (c["by"] + ty)
+            return _xy(ex, ey)
         return self._end_spatial(*self._spatial(q))
 
     def end_angle(self, q):
@@ -360,27 +411,58 @@ class Chain:
         """
         if self.dim != 2:
             raise ValueError("end_angle is for 2D chains; use frames(q)[-1][:3, :3] in 3D")
-        q = as_q(q, self.n)
-        theta = self._c["base_angle"] + np.cumsum(q * self._c["sign"], axis=-1)
-        return theta[..., -1] + self._c["tip_angle"]
+        q = self._q(q)
+        return self._c["base_angle"] + np.add.reduce(q * self._c["sign"], axis=-1) + self._c["tip_angle"]
 
     def _jacobian_columns(self, q, i_link=None, s=1.0):
         """Point (…, d) and its position Jacobian (…, d, n), for the end or a point of a link."""
         c = self._c
         n = self.n
         if self.dim == 2:
-            theta, p, end = self._planar(q)
-            if i_link is not None:
-                end = (1.0 - s) * p[..., i_link] + s * (p[..., i_link + 1] if i_link < n - 1 else end)
-            rev = 1j * (end[..., None] - p[..., :n]) * c["sign"]
-            pri = np.exp(1j * theta) * c["axis2"]
-            cols = np.where(c["revolute"], rev, pri)
+            _, co, si, sx, sy, tx, ty = self._planar_steps(q)
+            J = np.empty(q.shape[:-1] + (2, n))
+            if i_link is None:
+                # end - p_i = sum of the steps from link i on, plus the tip: reversed cumulative sums
+                in_J = c["plain"]
+                if in_J:  # written straight into J, negated in place below
+                    rx = np.add.accumulate(sx[..., ::-1], axis=-1, out=J[..., 1, ::-1])[..., ::-1]
+                    ry = np.add.accumulate(sy[..., ::-1], axis=-1, out=J[..., 0, ::-1])[..., ::-1]
+                else:
+                    rx = np.add.accumulate(sx[..., ::-1], axis=-1)[..., ::-1]
+                    ry = np.add.accumulate(sy[..., ::-1], axis=-1)[..., ::-1]
+                if c["has_tip"]:
+                    rx += np.asarray(tx)[..., None]
+                    ry += np.asarray(ty)[..., None]
+                point = _xy(rx[..., 0] + c["bx"], ry[..., 0] + c["by"])
+            else:
+                in_J = False
+                px, py = self._planar_positions(sx, sy)
+                last = i_link == n - 1
+                xr = px[..., i_link] + s * (sx[..., i_link] + (tx if last else 0.0))
+                yr = py[..., i_link] + s * (sy[..., i_link] + (ty if last else 0.0))
+                rx = np.asarray(xr)[..., None] - px[..., :n]
+                ry = np.asarray(yr)[..., None] - py[..., :n]
+                point = _xy(xr + c["bx"], yr + c["by"])
+            # revolute column: sign * z x (p - p_i) = sign * (-ry, rx); "0.0 - x" and "+ 0.0" avoid printing -0.
+            if c["plain"]:
+                np.subtract(0.0, ry, out=J[..., 0, :])  # in place when ry is J[..., 0, :] itself
+                if not in_J:
+                    J[..., 1, :] = rx
+            else:
+                sign = c["sign"]
+                J[..., 0, :] = 0.0 - ry * sign
+                J[..., 1, :] = rx * sign + 0.0
+                if not c["all_revolute"]:
+                    pri = ~c["revolute"]
+                    ax, ay = c["ax"][pri], c["ay"][pri]
+                    cp, sp = co[..., pri], si[..., pri]
+                    J[..., 0, pri] = cp * ax - sp * ay
+                    J[..., 1, pri] = sp * ax + cp * ay
             if i_link is not None:
                 if not c["revolute"][i_link]:
-                    cols[..., i_link] *= s
-                cols[..., i_link + 1 :] = 0.0
-            J = np.stack([cols.real, cols.imag], axis=-2)
-            return np.stack([end.real, end.imag], axis=-1), J
+                    J[..., i_link] *= s
+                J[..., i_link + 1 :] = 0.0
+            return point, J
         R, p = self._spatial(q)
         end = self._end_spatial(R, p)
         if i_link is not None:
@@ -405,7 +487,7 @@ class Chain:
         array([[0.],
                [1.]])
         """
-        return self._jacobian_columns(as_q(q, self.n))[1]
+        return self._jacobian_columns(self._q(q))[1]
 
     def end_point_and_jacobian(self, q):
         """``(end_point(q), jacobian(q))`` computed together, for solvers.
@@ -414,7 +496,7 @@ class Chain:
         >>> p.tolist(), J.shape
         ([1.0, 0.0], (2, 1))
         """
-        return self._jacobian_columns(as_q(q, self.n))
+        return self._jacobian_columns(self._q(q))
 
     def angular_jacobian(self, q) -> np.ndarray:
         """Jacobian of the end orientation: ``(1, n)`` in 2D (radians per unit), ``(3, n)`` in 3D.
@@ -422,7 +504,7 @@ class Chain:
         >>> planar_chain([1, 1]).angular_jacobian([0, 0])
         array([[1., 1.]])
         """
-        q = as_q(q, self.n)
+        q = self._q(q)
         c = self._c
         if self.dim == 2:
             return np.broadcast_to(c["sign"], q.shape[:-1] + (1, self.n)).copy()
@@ -446,7 +528,7 @@ class Chain:
         array([3., 0.])
         """
         i, s = self._check_link(i, s)
-        return self._jacobian_columns(as_q(q, self.n), i, s)[0]
+        return self._jacobian_columns(self._q(q), i, s)[0]
 
     def jacobian_at(self, q, i, s) -> np.ndarray:
         """Jacobian ``(d, n)`` of :meth:`point_on_link`; columns after joint ``i`` are zero.
@@ -456,12 +538,21 @@ class Chain:
                [1., 0.]])
         """
         i, s = self._check_link(i, s)
-        return self._jacobian_columns(as_q(q, self.n), i, s)[1]
+        return self._jacobian_columns(self._q(q), i, s)[1]
 
     def point_and_jacobian_at(self, q, i, s):
         """``(point_on_link(q, i, s), jacobian_at(q, i, s))`` computed together."""
         i, s = self._check_link(i, s)
-        return self._jacobian_columns(as_q(q, self.n), i, s)
+        return self._jacobian_columns(self._q(q), i, s)
+
+
+def _xy(x, y) -> np.ndarray:
+    """Stack coordinates into points: two scalars -> (2,), two (B,) arrays -> (B, 2)."""
+    if np.ndim(x) == 0:
+        return np.array([x, y], dtype=float)
+    out = np.empty(np.shape(x) + (2,))
+    out[..., 0], out[..., 1] = x, y
+    return out
 
 
 def _limit_rows(limits, n: int):

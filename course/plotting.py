@@ -31,6 +31,10 @@ __all__ = [
     "plot_convergence",
     "animate",
     "setup_axes",
+    "update_chain",
+    "update_target",
+    "update_limits",
+    "update_manipulability",
 ]
 
 LINK_COLOR = "#1f5fa8"
@@ -246,3 +250,134 @@ def animate(chain, Q, *, targets=None, interval: int = 40, trail: bool = True, a
         return [a for a in (links, path, tgt) if a is not None]
 
     return mpl_animation.FuncAnimation(fig, update, frames=Q.shape[0], interval=interval, blit=False)
+
+
+def draw_frames(ax, frames, *, scale: float = 0.25, alpha: float = 1.0) -> list:
+    """Draw the axes of homogeneous frames: x in red, y in green (and z in blue in 3D).
+
+    Parameters
+    ----------
+    ax : matplotlib axes (``projection="3d"`` for (4, 4) frames)
+    frames : (k, d+1, d+1) array_like
+        World frames, e.g. ``chain.frames(q)``.
+    scale : float
+        Length of each drawn axis, in world units.
+
+    Returns
+    -------
+    list
+        One quiver artist per axis direction.
+    """
+    F = as_finite(frames, "frames")
+    if F.ndim == 2:
+        F = F[None]
+    if F.ndim != 3 or F.shape[1] != F.shape[2] or F.shape[1] not in (3, 4):
+        raise ValueError(f"frames must have shape (k, 3, 3) or (k, 4, 4), got {F.shape}")
+    d = F.shape[1] - 1
+    origins = F[:, :d, d]
+    artists = []
+    for k, color in enumerate(("#d62728", "#2ca02c", "#1f77b4")[:d]):
+        u = F[:, :d, k] * scale
+        if d == 3:
+            artists.append(ax.quiver(*origins.T, *u.T, color=color, alpha=alpha, linewidth=1.5))
+        else:
+            artists.append(ax.quiver(origins[:, 0], origins[:, 1], u[:, 0], u[:, 1], color=color, alpha=alpha,
+                                     angles="xy", scale_units="xy", scale=1, width=0.006, zorder=4))
+    return artists
+
+
+# -- in-place updates for interactive figures (course.widgets): set_data on existing artists ----------
+def update_chain(artists, chain, q, *, on_limit=None, joint_color: str = JOINT_COLOR,
+                 limit_color: str = ON_LIMIT_COLOR) -> dict:
+    """Move the artists of :func:`draw_chain` to the pose ``q`` without creating new ones.
+
+    ``on_limit`` ``(n,)`` bool colours the joints sitting on a limit red. Returns ``artists``.
+
+    >>> import matplotlib.pyplot as plt
+    >>> from course import planar_chain
+    >>> arm = planar_chain([1, 1]); fig, ax = plt.subplots()
+    >>> a = update_chain(draw_chain(ax, arm, [0, 0]), arm, [np.pi / 2, 0])
+    >>> np.round(a["links"].get_xydata(), 12).tolist()
+    [[0.0, 0.0], [0.0, 1.0], [0.0, 2.0]]
+    >>> plt.close(fig)
+    """
+    q = as_q(q, chain.n, batch=False)
+    P = chain.joint_positions(q)
+    links, joints = artists["links"], artists["joints"]
+    npts = len(joints.get_offsets())
+    pts = P[:npts]
+    if chain.dim == 3:
+        links.set_data_3d(P[:, 0], P[:, 1], P[:, 2])
+        joints._offsets3d = (pts[:, 0], pts[:, 1], pts[:, 2])  # how mplot3d scatters are moved
+    else:
+        links.set_data(P[:, 0], P[:, 1])
+        joints.set_offsets(pts)
+    if on_limit is not None:
+        flags = np.zeros(npts, dtype=bool)
+        flags[: chain.n] = np.asarray(on_limit, dtype=bool)[: min(chain.n, npts)]
+        joints.set_facecolors([limit_color if f else joint_color for f in flags])
+        joints.set_edgecolors([limit_color if f else joint_color for f in flags])
+    return artists
+
+
+def update_target(artist, target):
+    """Move a marker made by :func:`draw_target` (or a one-point ``ax.plot`` line) to ``target``.
+
+    >>> import matplotlib.pyplot as plt
+    >>> fig, ax = plt.subplots(); a = update_target(draw_target(ax, [0, 0]), [1, 2])
+    >>> a.get_offsets().tolist()
+    [[1.0, 2.0]]
+    >>> plt.close(fig)
+    """
+    t = as_finite(target, "target", shape=(None,))
+    if hasattr(artist, "set_data_3d") and t.size == 3:
+        artist.set_data_3d([t[0]], [t[1]], [t[2]])
+    elif hasattr(artist, "set_data"):
+        artist.set_data([t[0]], [t[1]])
+    elif t.size == 3:
+        artist._offsets3d = ([t[0]], [t[1]], [t[2]])
+    else:
+        artist.set_offsets([t[:2]])
+    return artist
+
+
+def update_limits(arcs, chain, q, *, tol: float = 1e-9) -> list:
+    """Move the arcs of :func:`draw_limits` with the pose ``q``; an arc turns red on its limit.
+
+    >>> import matplotlib.pyplot as plt
+    >>> from course import planar_chain
+    >>> arm = planar_chain([1, 1], limits=[(-1, 1), (-1, 1)]); fig, ax = plt.subplots()
+    >>> arcs = update_limits(draw_limits(ax, arm, [0, 0]), arm, [1, 0])
+    >>> [a.get_edgecolor()[:3] == (0.8392156862745098, 0.15294117647058825, 0.1568627450980392) for a in arcs]
+    [True, False]
+    >>> plt.close(fig)
+    """
+    q = as_q(q, chain.n, batch=False)
+    frames = chain.frames(q)
+    k = 0
+    for i, (lo, hi) in enumerate(chain.limits):
+        if not chain.joints[i].is_revolute or not (np.isfinite(lo) and np.isfinite(hi)):
+            continue
+        if k >= len(arcs):
+            break
+        F, arc = frames[i], arcs[k]
+        k += 1
+        sign = np.sign(chain.joints[i].axis[2])
+        parent = np.degrees(np.arctan2(F[1, 0], F[0, 0]))
+        arc.theta1, arc.theta2 = sorted((parent + sign * np.degrees(lo), parent + sign * np.degrees(hi)))
+        arc.set_center((F[0, 2], F[1, 2]))
+        on_limit = q[i] <= lo + tol or q[i] >= hi - tol
+        arc.set_edgecolor(ON_LIMIT_COLOR if on_limit else LIMIT_COLOR)
+        arc.set_linewidth(2.5 if on_limit else 1.5)
+    return arcs
+
+
+def update_manipulability(ellipse, chain, q, *, scale: float = 0.3):
+    """Reshape the ellipse of :func:`draw_manipulability` for the pose ``q``; returns it."""
+    p, J = chain.end_point_and_jacobian(as_q(q, chain.n, batch=False))
+    U, s, _ = np.linalg.svd(J)
+    ellipse.set_center(p)
+    ellipse.set_width(2 * scale * s[0])
+    ellipse.set_height(2 * scale * (s[1] if s.size > 1 else 0.0))
+    ellipse.set_angle(float(np.degrees(np.arctan2(U[1, 0], U[0, 0]))))
+    return ellipse

@@ -1,0 +1,1325 @@
+"""Numerical inverse kinematics: one shared loop, one step per method.
+
+The lecture's algorithm (``inverseKinematics()``), with every method supplying only its
+step ``L`` and one loop owning everything else::
+
+    E = target - f(Q)
+    for k in range(max_iter) while |E| >= tol:
+        J = jacobian(Q)
+        L = step(J, E)                       # the method: J+ E, J^T E, DLS, CCD sweep, ...
+        if max |L_i| > max_step: L *= max_step / max |L_i|      # "if (max(L)>2) L = 2L/max(L)"
+        joint limits: zero the columns of the joints that would leave, re-solve (below)
+        Q = Q + L;  E = target - f(Q)
+
+What the loop adds to the lecture, each documented where it is done:
+
+* **Joint limits** (``limits=True``), as the lecture's modified algorithm: after computing
+  (and clamping) ``L``, every joint ``i`` with ``q_i + l_i`` outside ``[q_min, q_max]`` has
+  its Jacobian column zeroed, ``J+`` is recomputed and ``L`` re-solved without it; repeat
+  until no joint is violated. The removed joint itself is moved *onto* its limit (its
+  motion ``l_i = bound - q_i`` is subtracted from ``E`` before re-solving), so a limit can
+  be reached; a joint already on its limit gets ``l_i = 0`` exactly. Every ``q`` the loop
+  produces is within the limits (a final ``clip`` removes rounding).
+* **Monotone error** (no oscillation): a step that increases ``|E|`` is halved (at most
+  ``max_halvings`` times); if even that fails, the solver has stalled.
+* **Stalls and singular starts**: a step that is (numerically) zero while ``|E| >= tol``,
+  a failed halving, or less than ``progress_rtol`` relative progress over ``patience``
+  iterations is a *stall*. The stretched arm with the target inside reach along it is
+  such a pose: ``E`` is orthogonal to the range of ``J``, so ``J+ E = J^T E = 0`` exactly.
+  On a stall the free joints are perturbed by a seeded random amount (uniform in
+  ``[-perturbation, perturbation]``, kept inside the limits), recorded in the history as
+  an ordinary step, and the solve goes on; at most ``max_perturbations`` times. A stall
+  again with no improvement since the last perturbation ends the solve: with reason
+  ``"unreachable"`` if the pose is a minimum of ``|E|`` (the gradient ``J^T E``, restricted
+  to the motions the limits allow, is below ``unreachable_rtol * |J| |E|``), otherwise
+  ``"stalled"``. The best pose seen is returned.
+
+Reasons (:data:`REASONS`): ``"converged"`` (``|E| < tol``), ``"max_iter"``,
+``"unreachable"``, ``"stalled"``.
+
+>>> import numpy as np
+>>> from course import planar_chain
+>>> arm = planar_chain([1.0, 1.0, 1.0])
+>>> res = solve(arm, [1.5, 1.0], [0.3, 0.3, 0.3])
+>>> res.success, res.reason, bool(res.error < 1e-6)
+(True, 'converged', True)
+>>> bool(np.allclose(arm.end_point(res.q), [1.5, 1.0], atol=1e-6))
+True
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from ._validate import as_finite, as_q, as_scalar
+from .chain import Chain
+
+__all__ = [
+    "solve",
+    "solve_many",
+    "IKResult",
+    "BatchResult",
+    "Step",
+    "Method",
+    "METHODS",
+    "REASONS",
+    "pinv_step",
+    "transpose_step",
+    "dls_step",
+    "sdls_step",
+    "ccd_sweep",
+    "fabrik_sweep",
+    "DEFAULT_MAX_STEP",
+]
+
+#: The lecture's clamp: "garder pas < 2 degres", in radians.
+DEFAULT_MAX_STEP = float(np.deg2rad(2.0))
+
+REASONS = {
+    "converged": "|E| < tol: the target is reached",
+    "max_iter": "the iteration cap was hit while the error was still decreasing",
+    "unreachable": "the error reached a minimum > tol: out of reach (of the chain, or of its limits) from this start",
+    "stalled": "no progress and no minimum: the method got stuck (even after perturbing the joints)",
+}
+_REASON_CODES = tuple(REASONS)
+_CONVERGED, _MAX_ITER, _UNREACHABLE, _STALLED = range(4)
+
+
+# ---------------------------------------------------------------------------------------
+# Results
+# ---------------------------------------------------------------------------------------
+@dataclass(frozen=True)
+class Step:
+    """One record of the history: the state *after* a step.
+
+    Attributes
+    ----------
+    q : (n,) ndarray
+        Joint parameters after the step.
+    error : float
+        ``|E|`` after the step.
+    step : (n,) ndarray
+        The ``L`` applied (after the clamp and the limits); zeros for the starting pose.
+    clamped : tuple of int
+        Indices of the joints held at (or moved onto) a limit in this step.
+    singular_values : (k,) ndarray or None
+        Singular values of the Jacobian used, for the methods that compute them.
+    """
+
+    q: np.ndarray
+    error: float
+    step: np.ndarray
+    clamped: tuple = ()
+    singular_values: np.ndarray | None = None
+
+
+@dataclass(frozen=True)
+class IKResult:
+    """What :func:`solve` returns.
+
+    Attributes
+    ----------
+    q : (n,) ndarray
+        The final joint parameters (the best pose seen when not converged).
+    success : bool
+        ``error < tol``.
+    iterations : int
+        Number of steps taken (perturbations included).
+    error : float
+        ``|target - f(q)|`` (with an orientation target, the norm of the position error
+        stacked with the weighted orientation error).
+    reason : str
+        One of :data:`REASONS`.
+    history : tuple of Step
+        ``history[0]`` is the starting pose (step zeros), then one record per iteration;
+        empty when ``record_history=False``.
+    """
+
+    q: np.ndarray
+    success: bool
+    iterations: int
+    error: float
+    reason: str
+    history: tuple = ()
+
+    @property
+    def errors(self) -> np.ndarray:
+        """``(len(history),)`` the error after each record, for convergence plots."""
+        return np.array([h.error for h in self.history])
+
+
+@dataclass(frozen=True)
+class BatchResult:
+    """What :func:`solve_many` returns: one row per target.
+
+    Attributes
+    ----------
+    q : (B, n) ndarray
+    success : (B,) bool ndarray
+    iterations : (B,) int ndarray
+    error : (B,) ndarray
+    reason : (B,) ndarray of str, one of :data:`REASONS` per target
+    """
+
+    q: np.ndarray
+    success: np.ndarray
+    iterations: np.ndarray
+    error: np.ndarray
+    reason: np.ndarray | None = None
+
+    def __len__(self) -> int:
+        return len(self.error)
+
+
+# ---------------------------------------------------------------------------------------
+# Small closed forms: 2 x 2 symmetric eigen-decomposition and solve, batched
+# ---------------------------------------------------------------------------------------
+def _sym2_eig(A):
+    """Eigenvalues ``(l1 >= l2)`` and unit eigenvectors of batched symmetric 2x2 matrices."""
+    a, b, c = A[..., 0, 0], A[..., 0, 1], A[..., 1, 1]
+    half_tr = 0.5 * (a + c)
+    r = np.hypot(0.5 * (a - c), b)
+    l1 = half_tr + r
+    l2 = half_tr - r
+    # eigenvector of l1: the larger of the two candidate forms, for accuracy
+    x1, y1 = l1 - c, b
+    x2, y2 = b, l1 - a
+    use1 = np.abs(x1) + np.abs(y1) >= np.abs(x2) + np.abs(y2)
+    x = np.where(use1, x1, x2)
+    y = np.where(use1, y1, y2)
+    nrm = np.hypot(x, y)
+    iso = nrm == 0.0  # A is a multiple of I: any basis is an eigenbasis
+    nrm = np.where(iso, 1.0, nrm)
+    x = np.where(iso, 1.0, x / nrm)
+    y = np.where(iso, 0.0, y / nrm)
+    return l1, l2, x, y
+
+
+def _solve2(A, E):
+    """``A^-1 E`` for batched 2x2 matrices ``A`` (b, 2, 2) and right-hand sides ``E`` (b, 2)."""
+    a, b, c, d = A[..., 0, 0], A[..., 0, 1], A[..., 1, 0], A[..., 1, 1]
+    det = a * d - b * c
+    det = np.where(det == 0.0, np.inf, det)
+    e0, e1 = E[..., 0], E[..., 1]
+    return np.stack([(d * e0 - b * e1) / det, (a * e1 - c * e0) / det], axis=-1)
+
+
+def _JJt(J):
+    return J @ np.swapaxes(J, -1, -2)
+
+
+def _Jt_y(J, y):
+    return np.einsum("...mn,...m->...n", J, y)
+
+
+def _J_x(J, x):
+    return np.einsum("...mn,...n->...m", J, x)
+
+
+# ---------------------------------------------------------------------------------------
+# Steps: (J, E) -> (L, singular values or None).  J (..., m, n), E (..., m), batch first.
+# Locked joints arrive as zero columns of J; a step must give them l_i = 0.
+# ---------------------------------------------------------------------------------------
+def _pinv2(J, E, rcond, want_sv):
+    """Truncated ``J+ E`` for one 2 x n Jacobian, in closed form on Python floats (the hot path)."""
+    J0, J1 = J[0], J[1]
+    a, b, c = float(J0 @ J0), float(J0 @ J1), float(J1 @ J1)
+    half, r = 0.5 * (a + c), math.hypot(0.5 * (a - c), b)
+    l1, l2 = half + r, half - r
+    x1, y1, x2, y2 = l1 - c, b, b, l1 - a
+    if abs(x1) + abs(y1) >= abs(x2) + abs(y2):
+        x, y = x1, y1
+    else:
+        x, y = x2, y2
+    nrm = math.hypot(x, y)
+    x, y = (1.0, 0.0) if nrm == 0.0 else (x / nrm, y / nrm)
+    e0, e1 = float(E[0]), float(E[1])
+    cut = rcond * rcond * l1
+    a1 = (x * e0 + y * e1) / l1 if (l1 > 0.0 and l1 >= cut) else 0.0
+    a2 = (-y * e0 + x * e1) / l2 if (l2 > 0.0 and l2 >= cut) else 0.0
+    L = J0 * (a1 * x - a2 * y) + J1 * (a1 * y + a2 * x)
+    s = np.array([math.sqrt(max(l1, 0.0)), math.sqrt(max(l2, 0.0))]) if want_sv else None
+    return L, s
+
+
+def _pinv_apply(J, E, rcond, want_sv=False):
+    """Truncated ``J+ E`` (batched) and the singular values."""
+    m = J.shape[-2]
+    if J.ndim == 2 and m == 2:
+        return _pinv2(J, E, rcond, want_sv)
+    if m == 2:
+        A = _JJt(J)
+        l1, l2, x, y = _sym2_eig(A)
+        cut = rcond * rcond * l1
+        k1 = (l1 > 0.0) & (l1 >= cut)
+        k2 = (l2 > 0.0) & (l2 >= cut)
+        a1 = np.where(k1, (x * E[..., 0] + y * E[..., 1]) / np.where(k1, l1, 1.0), 0.0)
+        a2 = np.where(k2, (-y * E[..., 0] + x * E[..., 1]) / np.where(k2, l2, 1.0), 0.0)
+        w = np.stack([a1 * x - a2 * y, a1 * y + a2 * x], axis=-1)  # U S^-2 U^T E
+        L = _Jt_y(J, w)  # J^T U S^-2 U^T E = V S^-1 U^T E
+        s = np.sqrt(np.stack([l1, np.maximum(l2, 0.0)], axis=-1)) if want_sv else None
+        return L, s
+    U, s, Vt = np.linalg.svd(J, full_matrices=False)
+    keep = (s > 0) & (s >= rcond * s[..., :1])
+    coef = np.where(keep, np.einsum("...mk,...m->...k", U, E) / np.where(keep, s, 1.0), 0.0)
+    return np.einsum("...kn,...k->...n", Vt, coef), (s if want_sv else None)
+
+
+def pinv_step(J, E, *, rcond: float = 1e-3, want_sv: bool = False):
+    """Lecture: L = J+ E with the truncated SVD pseudo-inverse (1/s_i -> 0 where s_i < rcond s_0).
+
+    Parameters
+    ----------
+    J : (m, n) or (B, m, n) array_like
+        Jacobian (zero columns for locked joints).
+    E : (m,) or (B, m) array_like
+        Error ``target - f(Q)``.
+    rcond : float
+        Truncation of the pseudo-inverse.
+    want_sv : bool
+        Also return the singular values of ``J``.
+
+    Returns
+    -------
+    L : (n,) or (B, n) ndarray
+    s : (k,) ndarray or None
+
+    Examples
+    --------
+    >>> J = np.array([[0.0, 0.0], [2.0, 1.0]])   # a stretched 2-link arm along x
+    >>> pinv_step(J, np.array([0.0, 1.0]))[0]
+    array([0.4, 0.2])
+    >>> pinv_step(J, np.array([-0.5, 0.0]))[0]   # E along the arm: nothing to do
+    array([0., 0.])
+    """
+    J = np.asarray(J, dtype=float)
+    E = np.asarray(E, dtype=float)
+    return _pinv_apply(J, E, rcond, want_sv)
+
+
+def transpose_step(J, E, *, rcond: float = 1e-3, want_sv: bool = False):
+    """Jacobian transpose: L = alpha J^T E, with Buss's alpha = <E, J J^T E> / |J J^T E|^2.
+
+    ``alpha`` minimises ``|E - alpha J J^T E|`` (the best step along the gradient of
+    ``|E|^2`` in the linear model). ``rcond`` is unused.
+
+    Examples
+    --------
+    >>> J = np.array([[1.0, 0.0], [0.0, 2.0]])
+    >>> transpose_step(J, np.array([1.0, 0.0]))[0]
+    array([1., 0.])
+    """
+    J = np.asarray(J, dtype=float)
+    E = np.asarray(E, dtype=float)
+    if J.ndim == 2:
+        g = J.T @ E
+        Jg = J @ g
+        den = float(Jg @ Jg)
+        s = np.linalg.svd(J, compute_uv=False) if want_sv else None
+        return (float(g @ g) / den if den > 0.0 else 0.0) * g, s
+    g = _Jt_y(J, E)
+    Jg = _J_x(J, g)
+    den = np.sum(Jg * Jg, axis=-1)
+    alpha = np.where(den > 0.0, np.sum(g * g, axis=-1) / np.where(den > 0.0, den, 1.0), 0.0)
+    s = np.linalg.svd(J, compute_uv=False) if want_sv else None
+    return alpha[..., None] * g, s
+
+
+#: DLS damping rule: lambda^2 = damping * |E|^2 + min_damping^2 (Sugihara 2011's choice)
+DLS_DAMPING = 0.5
+DLS_MIN_DAMPING = 1e-3
+
+
+def dls_step(J, E, *, rcond: float = 1e-3, want_sv: bool = False, damping: float = DLS_DAMPING,
+             min_damping: float = DLS_MIN_DAMPING):
+    """Damped least squares (Levenberg-Marquardt): L = J^T (J J^T + lambda^2 I)^-1 E, lambda^2 = damping |E|^2 + min_damping^2.
+
+    The damping rule (Sugihara 2011, "solvability-unconcerned" IK) is large far from the
+    target or when it is out of reach (|E| large), which keeps the steps bounded near
+    singular poses, and shrinks to ``min_damping`` near the solution, where the step
+    becomes the Gauss-Newton one and converges fast. ``rcond`` is unused.
+
+    Examples
+    --------
+    >>> J = np.array([[1.0, 0.0], [0.0, 1.0]])
+    >>> dls_step(J, np.array([0.1, 0.0]), damping=0.0, min_damping=0.0)[0]
+    array([0.1, 0. ])
+    """
+    J = np.asarray(J, dtype=float)
+    E = np.asarray(E, dtype=float)
+    if J.ndim == 2 and J.shape[0] == 2:  # one 2 x n Jacobian: closed form on Python floats (the hot path)
+        J0, J1 = J[0], J[1]
+        e0, e1 = float(E[0]), float(E[1])
+        lam2 = damping * (e0 * e0 + e1 * e1) + min_damping * min_damping
+        a, b, c = float(J0 @ J0), float(J0 @ J1), float(J1 @ J1)
+        det = (a + lam2) * (c + lam2) - b * b
+        y0, y1 = ((c + lam2) * e0 - b * e1) / det, ((a + lam2) * e1 - b * e0) / det
+        s = None
+        if want_sv:
+            half, r = 0.5 * (a + c), math.hypot(0.5 * (a - c), b)
+            s = np.sqrt(np.maximum([half + r, half - r], 0.0))
+        return J0 * y0 + J1 * y1, s
+    lam2 = damping * np.sum(E * E, axis=-1) + min_damping * min_damping
+    A = _JJt(J)
+    m = J.shape[-2]
+    s = None
+    if m == 2:
+        A = A + lam2[..., None, None] * np.eye(2)
+        y = _solve2(A, E)
+        if want_sv:
+            l1, l2, _, _ = _sym2_eig(_JJt(J))
+            s = np.sqrt(np.maximum(np.stack([l1, l2], axis=-1), 0.0))
+    else:
+        A = A + lam2[..., None, None] * np.eye(m)
+        y = np.linalg.solve(A, E[..., None])[..., 0]
+        if want_sv:
+            s = np.linalg.svd(J, compute_uv=False)
+    return _Jt_y(J, y), s
+
+
+def sdls_step(J, E, *, rcond: float = 1e-3, want_sv: bool = False, gamma_max: float = np.pi / 4, blocks=None):
+    """Selectively damped least squares (Buss & Kim 2005): each singular direction damped by how far it moves the joints.
+
+    For each singular triple ``(s_i, u_i, v_i)`` of ``J``: ``alpha_i = u_i . E``;
+    ``N_i = sum_l |u_i restricted to effector l|`` and ``M_i = (1/s_i) sum_l sum_j |v_ji| |J_lj|``
+    (``J_lj``: the block of rows of effector ``l`` in column ``j``);
+    ``gamma_i = gamma_max min(1, N_i / M_i)``; ``phi_i = clamp_max_abs(alpha_i / s_i v_i, gamma_i)``;
+    ``L = clamp_max_abs(sum_i phi_i, gamma_max)``. Directions that would need large joint
+    motion for little end motion (near a singularity) get small steps, without a
+    global damping constant. ``blocks`` lists the row slices of the effectors (default: all
+    rows one effector). ``rcond`` only drops exactly singular directions (``s_i <= 1e-12 s_0``).
+
+    Examples
+    --------
+    >>> J = np.array([[1.0, 0.0], [0.0, 1.0]])
+    >>> sdls_step(J, np.array([0.1, -0.2]))[0]
+    array([ 0.1, -0.2])
+    """
+    J = np.asarray(J, dtype=float)
+    E = np.asarray(E, dtype=float)
+    U, s, Vt = np.linalg.svd(J, full_matrices=False)
+    m = J.shape[-2]
+    if blocks is None:
+        blocks = (slice(0, m),)
+    alpha = np.einsum("...mk,...m->...k", U, E)
+    N = sum(np.linalg.norm(U[..., b, :], axis=-2) for b in blocks)  # (..., k)
+    rho = np.stack([np.linalg.norm(J[..., b, :], axis=-2) for b in blocks], axis=0)  # (l, ..., n)
+    absV = np.abs(Vt)  # (..., k, n)
+    keep = s > 1e-12 * s[..., :1]
+    s_safe = np.where(keep, s, 1.0)
+    M = np.einsum("...kn,l...n->...k", absV, rho) / s_safe
+    gamma = gamma_max * np.minimum(1.0, np.where(M > 0, N / np.where(M > 0, M, 1.0), 1.0))
+    phi = (np.where(keep, alpha / s_safe, 0.0))[..., :, None] * Vt  # (..., k, n)
+    mx = np.max(np.abs(phi), axis=-1)
+    phi = phi * np.minimum(1.0, gamma / np.where(mx > 0, mx, 1.0))[..., None]
+    L = np.sum(phi, axis=-2)
+    mx = np.max(np.abs(L), axis=-1, keepdims=True)
+    L = L * np.minimum(1.0, gamma_max / np.where(mx > 0, mx, 1.0))
+    return L, (s if want_sv else None)
+
+
+# ---------------------------------------------------------------------------------------
+# The problem: residual and Jacobian of one or many targets
+# ---------------------------------------------------------------------------------------
+def _wrap(a):
+    """Angles to (-pi, pi]."""
+    return np.pi - np.mod(np.pi - a, 2.0 * np.pi)
+
+
+def _rotation_vector(R):
+    """Batched axis-angle vector ``w`` with ``exp([w]) = R`` (R (..., 3, 3) rotations)."""
+    v = 0.5 * np.stack([R[..., 2, 1] - R[..., 1, 2], R[..., 0, 2] - R[..., 2, 0], R[..., 1, 0] - R[..., 0, 1]], -1)
+    sin = np.linalg.norm(v, axis=-1)
+    cos = np.clip(0.5 * (np.trace(R, axis1=-2, axis2=-1) - 1.0), -1.0, 1.0)
+    theta = np.arctan2(sin, cos)
+    small = sin < 1e-12
+    w = v * np.where(small, 1.0, theta / np.where(small, 1.0, sin))[..., None]
+    # near pi, sin ~ 0 but theta ~ pi: take the axis from the symmetric part
+    flip = small & (cos < 0)
+    if np.any(flip):
+        B = 0.5 * (R[flip] + np.eye(3))
+        k = np.argmax(np.diagonal(B, axis1=-2, axis2=-1), axis=-1)
+        col = B[np.arange(len(k)), :, k]
+        axis = col / np.linalg.norm(col, axis=-1, keepdims=True)
+        w[flip] = np.pi * axis
+    return w
+
+
+class _Problem:
+    """Targets (B, d) of one chain, with the optional link point and orientation."""
+
+    def __init__(self, chain: Chain, target, link, orientation, orientation_weight):
+        self.chain = chain
+        self.n = chain.n
+        self.dim = chain.dim
+        self.target = target  # (B, d)
+        self.link = link
+        self.orientation = orientation  # None, (B,) angles, or (B, 3, 3)
+        self.ow = orientation_weight
+        d = chain.dim
+        self.m = d + (0 if orientation is None else (1 if d == 2 else 3))
+        self.blocks = (slice(0, d),) if orientation is None else (slice(0, d), slice(d, self.m))
+        lim = chain.limits
+        self.lo = lim[:, 0]
+        self.hi = lim[:, 1]
+        if orientation is not None and d == 2:
+            self._Jw = orientation_weight * chain.angular_jacobian(np.zeros(chain.n))  # (1, n), constant in 2D
+        self.has_limits = bool(np.any(np.isfinite(lim)))
+
+    def point_and_jacobian(self, Q):
+        if self.link is None:
+            return self.chain.end_point_and_jacobian(Q)
+        return self.chain.point_and_jacobian_at(Q, self.link[0], self.link[1])
+
+    def evaluate1(self, q):
+        """``evaluate`` for one pose ``q (n,)``: ``E (m,)``, ``J (m, n)``."""
+        if self.link is None and self.orientation is None:
+            p, J = self.chain.end_point_and_jacobian(q)
+            return self.target[0] - p, J
+        E, J = self.evaluate(q[None])
+        return E[0], J[0]
+
+    def evaluate(self, Q, rows=None):
+        """Residual ``E (b, m)`` and Jacobian ``J (b, m, n)`` at ``Q (b, n)`` for target rows ``rows``."""
+        p, J = self.point_and_jacobian(Q)
+        T = self.target if rows is None else self.target[rows]
+        E = T - p
+        if self.orientation is None:
+            return E, J
+        O = self.orientation if rows is None else self.orientation[rows]
+        if self.dim == 2:
+            Er = self.ow * _wrap(O - self.chain.end_angle(Q))
+            Jr = np.broadcast_to(self._Jw, (len(Q), 1, self.n))
+            return np.concatenate([E, Er[:, None]], axis=1), np.concatenate([J, Jr], axis=1)
+        R = self.chain.frames(Q)[:, -1, :3, :3]
+        Er = self.ow * _rotation_vector(O @ np.swapaxes(R, -1, -2))
+        Jr = self.ow * self.chain.angular_jacobian(Q)
+        return np.concatenate([E, Er], axis=1), np.concatenate([J, Jr], axis=1)
+
+
+# ---------------------------------------------------------------------------------------
+# Sweeps: methods that move joint by joint or point by point; (problem, Q, rows) -> L
+# ---------------------------------------------------------------------------------------
+def _rotate_about(v, w, c, s):
+    """Rotate vectors v (..., 3) about unit axes w (..., 3) by angles with cos c, sin s (Rodrigues)."""
+    return v * c[..., None] + np.cross(w, v) * s[..., None] + w * np.sum(w * v, -1, keepdims=True) * (1 - c)[..., None]
+
+
+def ccd_sweep(problem, Q, rows, *, max_step, limits):
+    """Cyclic coordinate descent: one sweep from the last moving joint to the base, each joint set by its 1D optimum.
+
+    Revolute joint ``i`` (pivot ``p_i``, world axis ``w_i``): the angle between the
+    projections of ``e - p_i`` and ``t - p_i`` on the plane normal to ``w_i``, the rotation
+    that brings the end point ``e`` closest to the target ``t``. Prismatic joint: the
+    displacement ``w_i . (t - e)``. Each change is clamped to ``max_step`` and to the
+    limits (which keeps the update a decrease of the error), and the end point is moved
+    accordingly before the next joint: the frames of the joints before ``i`` do not depend
+    on ``q_i``, so one forward kinematics per sweep is exact. With ``link=(i, s)`` the swept
+    point is that of link ``i`` and joints after ``i`` stay still.
+    """
+    chain = problem.chain
+    n = problem.n
+    last = n - 1 if problem.link is None else problem.link[0]
+    T = problem.target if rows is None else problem.target[rows]
+    F = chain.frames(Q)  # (b, n+1, d+1, d+1), frame of each joint before its motion
+    d = problem.dim
+    if problem.link is None:
+        e = F[:, -1, :d, d].copy()
+    else:
+        e = problem.point_and_jacobian(Q)[0].copy()
+    L = np.zeros_like(Q)
+    rev = chain.revolute
+    axes = np.array([j.axis for j in chain.joints])
+    lo, hi = problem.lo, problem.hi
+    for i in range(last, -1, -1):
+        p = F[:, i, :d, d]
+        Rw = F[:, i, :3, :3] if d == 3 else None
+        if d == 2:
+            w = np.broadcast_to(axes[i], (len(Q), 3)) if rev[i] else None
+        else:
+            w = Rw @ axes[i]
+        if rev[i]:
+            if d == 2:
+                sgn = np.sign(axes[i][2])
+                a = e - p
+                b = T - p
+                delta = sgn * np.arctan2(a[:, 0] * b[:, 1] - a[:, 1] * b[:, 0], a[:, 0] * b[:, 0] + a[:, 1] * b[:, 1])
+            else:
+                a = e - p
+                b = T - p
+                a = a - w * np.sum(w * a, -1, keepdims=True)
+                b = b - w * np.sum(w * b, -1, keepdims=True)
+                delta = np.arctan2(np.sum(w * np.cross(a, b), -1), np.sum(a * b, -1))
+        else:
+            if d == 2:
+                ang = np.arctan2(F[:, i, 1, 0], F[:, i, 0, 0])
+                c, s = np.cos(ang), np.sin(ang)
+                w = np.stack([c * axes[i][0] - s * axes[i][1], s * axes[i][0] + c * axes[i][1]], -1)
+            delta = np.sum(w[:, :d] * (T - e), -1)
+            if problem.link is not None and i == last:
+                delta = delta / max(problem.link[1], 1e-12) if problem.link[1] > 0 else 0.0 * delta
+        delta = np.clip(delta, -max_step, max_step)
+        if limits:
+            delta = np.clip(Q[:, i] + delta, lo[i], hi[i]) - Q[:, i]
+        L[:, i] = delta
+        # move the end point by this joint's change
+        if rev[i]:
+            c, s = np.cos(delta), np.sin(delta)
+            r = e - p
+            if d == 2:
+                sg = np.sign(axes[i][2])
+                e = p + np.stack([c * r[:, 0] - sg * s * r[:, 1], sg * s * r[:, 0] + c * r[:, 1]], -1)
+            else:
+                e = p + _rotate_about(r, w, c, s)
+        else:
+            scale = problem.link[1] if (problem.link is not None and i == last) else 1.0
+            e = e + (scale * delta)[:, None] * w[:, :d]
+    return L
+
+
+def fabrik_sweep(problem, Q, rows, *, max_step, limits):
+    """FABRIK (Aristidou & Lasenby 2011): one forward and one backward reaching pass on the joint positions, then angles.
+
+    Forward: put the end on the target and walk back to the base, placing each joint on
+    the line to its old position at its link's distance; backward: put the base back and
+    walk out again. The new joint angles are read off the new positions (the change is
+    wrapped to (-pi, pi]). For planar chains of revolute joints; with limits on, the
+    angles are clipped to the limits (FABRIK itself knows no limits). ``max_step`` is
+    applied by the shared loop.
+    """
+    chain = problem.chain
+    n = problem.n
+    last = n - 1 if problem.link is None else problem.link[0]
+    T = problem.target if rows is None else problem.target[rows]
+    t = T[:, 0] + 1j * T[:, 1]
+    sign = np.array([j.axis[2] for j in chain.joints])
+    base_angle = np.arctan2(chain.base[1, 0], chain.base[0, 0])
+    theta = base_angle + np.cumsum(Q * sign, axis=1)  # orientation of each link
+    xy = chain.joint_positions(Q)  # (b, n+1, 2), the last one the end point (with the tip)
+    pts = xy[..., 0] + 1j * xy[..., 1]
+    # segment k is exp(i theta_k) * seg[k]: the link, with the tip offset folded into the last one
+    seg = chain.lengths.astype(complex)
+    seg[-1] += chain.tip[0, 2] + 1j * chain.tip[1, 2]
+    seg = seg[: last + 1].copy()
+    pts = pts[:, : last + 2].copy()
+    if problem.link is not None:
+        p = chain.point_on_link(Q, last, problem.link[1])
+        pts[:, -1] = p[:, 0] + 1j * p[:, 1]
+        seg[-1] *= problem.link[1]
+    dist = np.abs(seg)
+    k = last + 1  # number of segments
+    P = pts.copy()
+    P[:, k] = t  # forward pass: the end on the target
+    for i in range(k - 1, -1, -1):
+        u = pts[:, i] - P[:, i + 1]
+        r = np.abs(u)
+        u = np.where(r > 0, u / np.where(r > 0, r, 1.0), -np.exp(1j * theta[:, i]))
+        P[:, i] = P[:, i + 1] + dist[i] * u
+    P[:, 0] = pts[:, 0]  # backward pass: the base back in place
+    for i in range(k):
+        u = P[:, i + 1] - P[:, i]
+        r = np.abs(u)
+        u = np.where(r > 0, u / np.where(r > 0, r, 1.0), np.exp(1j * theta[:, i]))
+        P[:, i + 1] = P[:, i] + dist[i] * u
+    # read the link orientations off the segments (a zero-length segment keeps its own)
+    seg_dir = np.where(dist > 0, np.angle(seg), 0.0)
+    new_theta = np.where(dist > 0, np.angle(P[:, 1:] - P[:, :-1]) - seg_dir, theta[:, :k])
+    prev = np.concatenate([np.full((len(Q), 1), base_angle), new_theta[:, :-1]], axis=1)
+    q_new = sign[:k] * _wrap(new_theta - prev)
+    L = np.zeros_like(Q)
+    L[:, :k] = _wrap(q_new - Q[:, :k])
+    if limits:
+        L = np.clip(Q + L, problem.lo, problem.hi) - Q
+    return L
+
+
+# ---------------------------------------------------------------------------------------
+# The methods
+# ---------------------------------------------------------------------------------------
+@dataclass(frozen=True)
+class Method:
+    """A named IK method: its step, its kind, its default iteration cap and its options.
+
+    ``kind`` is ``"jacobian"`` (``step(J, E, rcond=..., want_sv=..., **options) -> (L, s)``,
+    limits by zeroed columns in the shared loop) or ``"sweep"``
+    (``step(problem, Q, rows, max_step=..., limits=...) -> L``, limits inside the sweep).
+    Calling a method solves: ``METHODS["dls"](chain, target, q0)`` is
+    ``solve(chain, target, q0, method="dls")``.
+    """
+
+    name: str
+    description: str
+    step: object
+    kind: str = "jacobian"
+    max_iter: int = 500
+    options: tuple = ()
+    orientation: bool = True
+    preference: bool = True
+    clamped: bool = True
+
+    @property
+    def __doc__(self):  # one line, for comparison tables
+        return self.description
+
+    def __call__(self, chain, target, q0, **kwargs) -> IKResult:
+        return solve(chain, target, q0, method=self.name, **kwargs)
+
+
+METHODS = {
+    "pinv": Method("pinv", "Lecture: L = J+ E, truncated SVD pseudo-inverse, 2-degree steps", pinv_step,
+                   max_iter=1000),
+    "transpose": Method("transpose", "Jacobian transpose: L = alpha J^T E (Buss's step size), steepest descent",
+                        transpose_step, max_iter=5000, preference=False),
+    "ccd": Method("ccd", "Cyclic coordinate descent: one joint at a time, analytic 1D optimum", ccd_sweep,
+                  kind="sweep", max_iter=2000, orientation=False, preference=False),
+    "dls": Method("dls", "Damped least squares (Levenberg-Marquardt), lambda^2 = |E|^2/2 + 1e-6", dls_step,
+                  max_iter=1000, options=("damping", "min_damping")),
+    "sdls": Method("sdls", "Selectively damped least squares (Buss & Kim 2005): damping per singular direction",
+                   sdls_step, max_iter=1000, options=("gamma_max",)),
+    "fabrik": Method("fabrik", "FABRIK (Aristidou & Lasenby 2011): forward and backward reaching on positions",
+                     fabrik_sweep, kind="sweep", max_iter=1000, orientation=False, preference=False, clamped=False),
+}
+
+
+# ---------------------------------------------------------------------------------------
+# The shared loop (batched: every array has the batch first; solve() runs it with B = 1)
+# ---------------------------------------------------------------------------------------
+@dataclass
+class _Settings:
+    tol: float
+    max_iter: int
+    max_step: float
+    rcond: float
+    limits: bool
+    q_pref: np.ndarray | None  # (B, n) or None
+    weights: np.ndarray | None  # (n,)
+    options: dict
+    record: bool
+    seed: int
+    perturbation: float
+    max_perturbations: int
+    patience: int
+    progress_rtol: float
+    max_halvings: int
+    unreachable_rtol: float
+    step_atol: float
+
+
+def _clamp(L, max_step):
+    """The lecture's 'if (max(L) > 2) L = 2 L / max(L)', per row (``max_step`` a number or one per row)."""
+    if np.ndim(max_step) == 0:
+        if not np.isfinite(max_step):
+            return L
+        cap = max_step
+    else:
+        cap = max_step[:, None]
+    mx = np.max(np.abs(L), axis=-1, keepdims=True)
+    return L * np.minimum(1.0, cap / np.where(mx > 0, mx, 1.0))
+
+
+def _propose(method, problem, cfg, Q, E, J, rows, want_sv, cap):
+    """The step L of every row, clamped and honouring the limits; (L, locked mask, singular values)."""
+    has_limits = cfg.limits and problem.has_limits
+    if method.kind == "sweep":
+        L = method.step(problem, Q, rows, max_step=cfg.max_step, limits=has_limits)
+        if method.clamped:
+            L = _clamp(L, cap)
+        locked = None
+        if has_limits:
+            qn = Q + L
+            locked = (qn <= problem.lo) | (qn >= problem.hi)
+        return L, locked, None
+    n = problem.n
+    step = method.step
+    opts = cfg.options
+    C = None
+    if cfg.q_pref is not None:
+        qp = cfg.q_pref if rows is None or cfg.q_pref.shape[0] == 1 else cfg.q_pref[rows]
+        C = cfg.weights * (Q - qp)  # lecture: C_i = w_i (Q_i - Qpref_i)
+    free = None
+    Lfix = None
+    Ef = E
+    Jf = J
+    s = None
+    for _ in range(n + 1):
+        L, s = step(Jf, Ef, rcond=cfg.rcond, want_sv=want_sv, **opts)
+        if C is not None:
+            Cf = C if free is None else np.where(free, C, 0.0)
+            # lecture: L = J+ E + (J+ J - I) C, the change C projected on the null space of J
+            L = L + _pinv_apply(Jf, _J_x(Jf, Cf), cfg.rcond)[0] - Cf
+        if free is not None:
+            L = np.where(free, L, Lfix)
+        L = _clamp(L, cap)
+        if not has_limits:
+            break
+        qn = Q + L
+        over = qn > problem.hi
+        under = qn < problem.lo
+        viol = over | under
+        if free is not None:
+            viol &= free
+        if not viol.any():
+            break
+        # lecture: zero the columns of the joints that would leave, recompute J+, force l_i = 0 for them;
+        # here each such joint is moved onto its bound (l_i = bound - q_i, subtracted from E first)
+        if free is None:
+            free = np.ones_like(viol)
+            Lfix = np.zeros_like(L)
+        Lfix = np.where(over, problem.hi - Q, np.where(under, problem.lo - Q, Lfix))
+        free = free & ~viol
+        Jf = J * free[:, None, :]
+        Ef = E - _J_x(J, Lfix)
+    locked = None if free is None else ~free
+    return L, locked, s
+
+
+def _projected_gradient_small(problem, cfg, Q, E, J, err):
+    """True where ``J^T E`` restricted to the motions the limits allow is below unreachable_rtol |J| |E|."""
+    g = _Jt_y(J, E)  # descent direction of |E|^2 / 2
+    if cfg.limits and problem.has_limits:
+        blocked = ((Q <= problem.lo) & (g < 0)) | ((Q >= problem.hi) & (g > 0))
+        g = np.where(blocked, 0.0, g)
+    scale = np.linalg.norm(J, axis=(-2, -1)) * err
+    return np.linalg.norm(g, axis=-1) <= cfg.unreachable_rtol * scale + 1e-300
+
+
+def _run_one(method, problem, q0, cfg):
+    """The shared loop for one target, the one :func:`solve` runs; returns (q, err, iterations, reason, history).
+
+    The same policy as the batched twin :func:`_run` (used by :func:`solve_many`), written on
+    one pose with Python floats where it matters: this is the hot path of interactive use.
+    """
+    n = problem.n
+    lo, hi = problem.lo, problem.hi
+    has_limits = cfg.limits and problem.has_limits
+    jacobian = method.kind == "jacobian"
+    simple = jacobian and not has_limits and cfg.q_pref is None
+    step, opts, rcond, want_sv = method.step, cfg.options, cfg.rcond, cfg.record
+    max_step, tol, patience = cfg.max_step, cfg.tol, cfg.patience
+    clamps = method.clamped and math.isfinite(max_step)
+    evaluate = problem.evaluate1
+    q = q0.copy()
+    E, J = evaluate(q)
+    err = math.sqrt(float(E @ E))
+    history = None
+    if cfg.record:
+        s0 = np.linalg.svd(J, compute_uv=False) if jacobian else None
+        history = [Step(q.copy(), err, np.zeros(n), (), s0)]
+    if err < tol:
+        return q, err, 0, _CONVERGED, history
+    best_q, best_err = q, err
+    win_err, win_k = err, 0
+    n_perturb, err_at_perturb = 0, math.inf
+    cap = max_step
+    L_prev = None
+    rng = None
+    reason = _MAX_ITER
+    iterations = 0
+    for k in range(cfg.max_iter):
+        locked = None
+        if simple:
+            L, s = step(J, E, rcond=rcond, want_sv=want_sv, **opts)
+            mx = float(np.abs(L).max())
+            if clamps and mx > cap:  # the lecture's 'if (max(L) > 2) L = 2 L / max(L)'
+                L = L * (cap / mx)
+                mx = cap
+        else:
+            L, lk, s = _propose(method, problem, cfg, q[None], E[None], J[None], None, want_sv, np.array([cap]))
+            L = L[0]
+            locked = None if lk is None else lk[0]
+            s = None if s is None else s[0]
+            mx = float(np.abs(L).max())
+        # no oscillation: a step reversing the previous one halves the step cap (see _run)
+        if clamps and L_prev is not None:
+            dot = float(L @ L_prev)
+            if dot < 0.0 and dot * dot > 0.25 * float(L @ L) * norm2_prev:
+                cap = 0.5 * min(cap, mx)
+                if mx > cap:
+                    L = L * (cap / mx)
+                    mx = cap
+            else:
+                cap = min(max_step, 2.0 * cap)
+        tiny = mx <= cfg.step_atol
+        slow = k - win_k >= patience and err > (1.0 - cfg.progress_rtol) * win_err
+        qn = q + L
+        if has_limits:
+            qn = np.clip(qn, lo, hi)
+        En, Jn = evaluate(qn)
+        errn = math.sqrt(float(En @ En))
+        worse = False
+        if not tiny:  # backtracking: halve a step that increases the error (see _run)
+            h = 0
+            while errn > err:
+                if h == cfg.max_halvings:
+                    worse = True
+                    break
+                L = L * 0.5
+                qn = q + L
+                if has_limits:
+                    qn = np.clip(qn, lo, hi)
+                En, Jn = evaluate(qn)
+                errn = math.sqrt(float(En @ En))
+                h += 1
+        if tiny or worse or slow:
+            small = bool(_projected_gradient_small(problem, cfg, q[None], E[None], J[None], np.array([err]))[0])
+            improved = err < err_at_perturb * (1.0 - 1e-6)
+            if (tiny or small) and improved and n_perturb < cfg.max_perturbations:
+                if rng is None:
+                    rng = np.random.default_rng(cfg.seed)
+                qn = q + rng.uniform(-cfg.perturbation, cfg.perturbation, size=n)
+                if has_limits:
+                    qn = np.clip(qn, lo, hi)
+                En, Jn = evaluate(qn)
+                errn = math.sqrt(float(En @ En))
+                L = qn - q
+                locked = None
+                n_perturb += 1
+                err_at_perturb = err
+                win_k, win_err = k + 1, errn
+                cap = max_step
+            else:
+                reason = _UNREACHABLE if small else _STALLED
+                break
+        q, E, J, err = qn, En, Jn, errn
+        L_prev = L
+        norm2_prev = float(L @ L)
+        iterations = k + 1
+        if history is not None:
+            clamped = () if locked is None else tuple(int(i) for i in np.flatnonzero(locked))
+            history.append(Step(q.copy(), err, L.copy(), clamped, None if s is None else np.array(s)))
+        if err < best_err:
+            best_q, best_err = q, err
+        if k + 1 - win_k >= patience:
+            win_k, win_err = k + 1, err
+        if err < tol:
+            reason = _CONVERGED
+            break
+    if reason != _CONVERGED and best_err < err:
+        q, err = best_q, best_err
+    return q, err, iterations, reason, history
+
+
+def _run(method, problem, Q0, cfg):
+    """The shared loop over a batch. Returns (Q, err, iters, reason codes, history or None)."""
+    B, n = Q0.shape
+    lo, hi = problem.lo, problem.hi
+    has_limits = cfg.limits and problem.has_limits
+    rng = np.random.default_rng(cfg.seed)
+    Q = Q0.copy()
+    E, J = problem.evaluate(Q)
+    err = np.sqrt(np.sum(E * E, axis=1))
+    iters = np.zeros(B, dtype=int)
+    reason = np.full(B, _MAX_ITER)
+    best_q = Q.copy()
+    best_err = err.copy()
+    win_err = err.copy()  # error at the start of the progress window
+    win_k = np.zeros(B, dtype=int)
+    n_perturb = np.zeros(B, dtype=int)
+    err_at_perturb = np.full(B, np.inf)
+    cap = np.full(B, cfg.max_step)  # per-row step cap (trust region), at most max_step
+    L_prev = np.zeros((B, n))
+    history = None
+    want_sv = cfg.record
+    if cfg.record:
+        s0 = None
+        if method.kind == "jacobian":
+            s0 = np.linalg.svd(J[0], compute_uv=False)
+        history = [Step(Q[0].copy(), float(err[0]), np.zeros(n), (), s0)]
+    done = err < cfg.tol
+    reason[done] = _CONVERGED
+    act = np.flatnonzero(~done)
+    for k in range(cfg.max_iter):
+        if act.size == 0:
+            break
+        whole = act.size == B
+        rows = None if whole else act
+        q = Q if whole else Q[act]
+        e = E if whole else E[act]
+        jj = J if whole else J[act]
+        er = err if whole else err[act]
+        cp = cap if whole else cap[act]
+        L, locked, s = _propose(method, problem, cfg, q, e, jj, rows, want_sv, cp)
+        # ---- no oscillation: a step that reverses the previous one halves the row's step cap (a trust
+        # region: the linear model overshot); steps that do not reverse let the cap grow back to max_step
+        Lp = L_prev if whole else L_prev[act]
+        dot = np.sum(L * Lp, axis=1)
+        rev = dot < -0.5 * np.sqrt(np.sum(L * L, axis=1) * np.sum(Lp * Lp, axis=1))
+        if rev.any() and method.clamped:
+            cp = np.where(rev, 0.5 * np.minimum(cp, np.max(np.abs(L), axis=1)), cp)
+            L[rev] = _clamp(L[rev], cp[rev])
+        cp = np.where(rev, cp, np.minimum(cfg.max_step, 2.0 * cp))
+        # ---- stall detection: a zero step, or no progress over the window
+        tiny = np.max(np.abs(L), axis=1) <= cfg.step_atol
+        slow = (k - (win_k if whole else win_k[act]) >= cfg.patience) & (
+            er > (1.0 - cfg.progress_rtol) * (win_err if whole else win_err[act])
+        )
+        # ---- line search: halve steps that increase the error
+        qn = q + L
+        if has_limits:
+            qn = np.clip(qn, lo, hi)
+        En, Jn = problem.evaluate(qn, rows)
+        errn = np.sqrt(np.sum(En * En, axis=1))
+        worse = (errn > er) & ~tiny
+        h = 0
+        while h < cfg.max_halvings and worse.any():
+            w = np.flatnonzero(worse)
+            L[w] *= 0.5
+            qw = q[w] + L[w]
+            if has_limits:
+                qw = np.clip(qw, lo, hi)
+            Ew, Jw = problem.evaluate(qw, w if whole else act[w])
+            qn[w], En[w], Jn[w] = qw, Ew, Jw
+            errn[w] = np.sqrt(np.sum(Ew * Ew, axis=1))
+            worse[w] = errn[w] > er[w]
+            h += 1
+        stall = tiny | worse | slow
+        if stall.any():
+            st = np.flatnonzero(stall)
+            small = _projected_gradient_small(problem, cfg, q[st], e[st], jj[st], er[st])
+            # perturb only at a stationary pose (zero step or zero gradient) that improved on the last one
+            improved = er[st] < err_at_perturb[act[st]] * (1.0 - 1e-6)
+            can = (tiny[st] | small) & improved & (n_perturb[act[st]] < cfg.max_perturbations)
+            pr = st[can]  # perturb these
+            if pr.size:
+                ab = act[pr]
+                P = rng.uniform(-cfg.perturbation, cfg.perturbation, size=(pr.size, n))
+                qp = q[pr] + P
+                if has_limits:
+                    qp = np.clip(qp, lo, hi)
+                Ep, Jp = problem.evaluate(qp, ab)
+                qn[pr], En[pr], Jn[pr] = qp, Ep, Jp
+                errn[pr] = np.sqrt(np.sum(Ep * Ep, axis=1))
+                L[pr] = qp - q[pr]
+                n_perturb[ab] += 1
+                err_at_perturb[ab] = er[pr]
+                win_k[ab] = k + 1
+                win_err[ab] = errn[pr]
+                cp[pr] = cfg.max_step  # a fresh start: the full step cap again
+            fin = st[~can]  # give up on these: keep their pose, do not apply the failed step
+            if fin.size:
+                ab = act[fin]
+                reason[ab] = np.where(small[~can], _UNREACHABLE, _STALLED)
+                qn[fin], En[fin], Jn[fin], errn[fin] = q[fin], e[fin], jj[fin], er[fin]
+                L[fin] = 0.0
+                iters[ab] -= 1  # the failed step is not taken (counted back below)
+        # ---- apply
+        if whole:
+            Q, E, J, err = qn, En, Jn, errn
+            iters += 1
+            cap, L_prev = cp, L
+        else:
+            Q[act], E[act], J[act], err[act] = qn, En, Jn, errn
+            iters[act] += 1
+            cap[act], L_prev[act] = cp, L
+        if cfg.record:
+            clamped = () if locked is None else tuple(int(i) for i in np.flatnonzero(locked[0]))
+            sv = None if s is None else np.asarray(s[0]).copy()
+            history.append(Step(Q[0].copy(), float(err[0]), L[0].copy(), clamped, sv))
+        # ---- bookkeeping
+        cur = act
+        better = err[cur] < best_err[cur]
+        if better.any():
+            b = cur[better]
+            best_err[b] = err[b]
+            best_q[b] = Q[b]
+        reset = (k + 1 - win_k[cur]) >= cfg.patience
+        if reset.any():
+            r = cur[reset & ~slow]
+            win_k[r] = k + 1
+            win_err[r] = err[r]
+        conv = err[cur] < cfg.tol
+        reason[cur[conv]] = _CONVERGED
+        still = (reason[cur] == _MAX_ITER)
+        act = cur[still]
+    # rows that did not converge return the best pose they saw
+    bad = reason != _CONVERGED
+    if bad.any():
+        Q = Q.copy()
+        use = bad & (best_err < err)
+        Q[use] = best_q[use]
+        err = np.where(use, best_err, err)
+    return Q, err, iters, reason, history
+
+
+# ---------------------------------------------------------------------------------------
+# Public entry points
+# ---------------------------------------------------------------------------------------
+def _get_method(method) -> Method:
+    if isinstance(method, Method):
+        return method
+    if isinstance(method, str) and method in METHODS:
+        return METHODS[method]
+    raise ValueError(f"method must be one of {sorted(METHODS)}, got {method!r}")
+
+
+def _check_int(value, name, minimum=0):
+    if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < minimum:
+        raise ValueError(f"{name} must be an integer >= {minimum}, got {value!r}")
+    return int(value)
+
+
+def _prepare(chain, method, *, tol, max_iter, max_step, rcond, limits, q_pref, weights, link, orientation,
+             orientation_weight, record, seed, perturbation, max_perturbations, patience, progress_rtol,
+             max_halvings, unreachable_rtol, options, B, batch):
+    if not isinstance(chain, Chain):
+        raise TypeError(f"chain must be a course.Chain, got {type(chain).__name__}")
+    m = _get_method(method)
+    unknown = sorted(set(options) - set(m.options))
+    if unknown:
+        raise TypeError(
+            f"unknown option(s) {unknown} for method {m.name!r}; its options are {list(m.options) or 'none'}"
+        )
+    tol = as_scalar(tol, "tol", positive=True)
+    max_iter = m.max_iter if max_iter is None else _check_int(max_iter, "max_iter")
+    if max_step is None:
+        max_step = np.inf
+    else:
+        try:
+            max_step = float(max_step)
+        except (TypeError, ValueError) as exc:
+            raise TypeError(f"max_step must be a number or None, got {max_step!r}") from exc
+        if np.isnan(max_step) or max_step <= 0:
+            raise ValueError(f"max_step must be > 0 (radians, or None for no clamp), got {max_step}")
+    rcond = as_scalar(rcond, "rcond", nonnegative=True)
+    if not isinstance(limits, (bool, np.bool_)):
+        raise ValueError(f"limits must be True or False, got {limits!r}")
+    n = chain.n
+    if q_pref is not None:
+        if not m.preference:
+            raise ValueError(f"q_pref is supported by methods {[k for k, v in METHODS.items() if v.preference]}, "
+                             f"not {m.name!r}")
+        q_pref = as_q(q_pref, n, "q_pref", batch=batch)
+        q_pref = q_pref.reshape(-1, n)
+        if batch and q_pref.shape[0] not in (1, B):
+            raise ValueError(f"q_pref must have shape ({n},) or ({B}, {n}), got {q_pref.shape}")
+        if weights is None:
+            weights = np.ones(n)
+        else:
+            weights = np.broadcast_to(as_finite(weights, "weights"), (n,)).copy() if np.ndim(weights) == 0 else \
+                as_finite(weights, "weights", shape=(n,))
+            if np.any(weights < 0):
+                raise ValueError(f"weights must be >= 0, got {weights.tolist()}")
+    elif weights is not None:
+        raise ValueError("weights need q_pref: they weigh the pull toward the preferred pose")
+    if link is not None:
+        try:
+            i, s = link
+        except (TypeError, ValueError) as exc:
+            raise ValueError(f"link must be a pair (i, s), got {link!r}") from exc
+        if isinstance(i, bool) or not isinstance(i, (int, np.integer)) or not 0 <= i < n:
+            raise ValueError(f"link: i must be a link index in 0..{n - 1}, got {i!r}")
+        s = as_scalar(s, "link s")
+        if not 0.0 <= s <= 1.0:
+            raise ValueError(f"link: s must be a fraction of the link in [0, 1], got {s}")
+        link = (int(i), s)
+        if orientation is not None:
+            raise ValueError("orientation applies to the end frame; it cannot be combined with link")
+    ow = as_scalar(orientation_weight, "orientation_weight", positive=True)
+    if orientation is not None:
+        if not m.orientation:
+            raise ValueError(f"orientation is supported by methods {[k for k, v in METHODS.items() if v.orientation]}, "
+                             f"not {m.name!r}")
+        if chain.dim == 2:
+            orientation = as_finite(orientation, "orientation", shape=(B,) if batch else ())
+            orientation = orientation.reshape(B)
+        else:
+            orientation = as_finite(orientation, "orientation", shape=(B, 3, 3) if batch else (3, 3))
+            orientation = orientation.reshape(B, 3, 3)
+            RtR = np.swapaxes(orientation, -1, -2) @ orientation
+            if not np.allclose(RtR, np.eye(3), atol=1e-8) or np.any(np.linalg.det(orientation) < 0):
+                raise ValueError("orientation must be a rotation matrix (orthonormal, det +1)")
+    if m.name == "fabrik" and (chain.dim != 2 or not np.all(chain.revolute)):
+        raise ValueError("method 'fabrik' needs a planar chain of revolute joints")
+    d = LOOP_DEFAULTS  # defaults are known good: check only what the caller changed
+    cfg = _Settings(
+        tol=tol, max_iter=max_iter, max_step=max_step, rcond=rcond, limits=bool(limits), q_pref=q_pref,
+        weights=weights, options=dict(options), record=record,
+        seed=seed if seed is d["seed"] else _check_int(seed, "seed"),
+        perturbation=perturbation if perturbation is d["perturbation"]
+        else as_scalar(perturbation, "perturbation", positive=True),
+        max_perturbations=max_perturbations if max_perturbations is d["max_perturbations"]
+        else _check_int(max_perturbations, "max_perturbations"),
+        patience=patience if patience is d["patience"] else _check_int(patience, "patience", 1),
+        progress_rtol=progress_rtol if progress_rtol is d["progress_rtol"]
+        else as_scalar(progress_rtol, "progress_rtol", nonnegative=True),
+        max_halvings=max_halvings if max_halvings is d["max_halvings"] else _check_int(max_halvings, "max_halvings"),
+        unreachable_rtol=unreachable_rtol if unreachable_rtol is d["unreachable_rtol"]
+        else as_scalar(unreachable_rtol, "unreachable_rtol", nonnegative=True),
+        step_atol=1e-14,
+    )
+    return m, cfg, link, orientation, ow
+
+
+def _make_problem(chain, target, link, orientation, ow):
+    return _Problem(chain, target, link, orientation, ow)
+
+
+#: loop options shared by solve and solve_many (keyword-only, with these defaults)
+LOOP_DEFAULTS = dict(
+    seed=0, perturbation=float(np.deg2rad(10.0)), max_perturbations=5, patience=20, progress_rtol=1e-6,
+    max_halvings=10, unreachable_rtol=1e-2,
+)
+
+
+def solve(chain, target, q0, method="pinv", *, tol=1e-6, max_iter=None, max_step=DEFAULT_MAX_STEP, rcond=1e-3,
+          limits=True, q_pref=None, weights=None, link=None, orientation=None, orientation_weight=1.0,
+          record_history=True, seed=LOOP_DEFAULTS["seed"], perturbation=LOOP_DEFAULTS["perturbation"],
+          max_perturbations=LOOP_DEFAULTS["max_perturbations"], patience=LOOP_DEFAULTS["patience"],
+          progress_rtol=LOOP_DEFAULTS["progress_rtol"], max_halvings=LOOP_DEFAULTS["max_halvings"],
+          unreachable_rtol=LOOP_DEFAULTS["unreachable_rtol"], **method_options) -> IKResult:
+    """Inverse kinematics: joint parameters ``q`` with ``f(q) = target``, starting from ``q0``.
+
+    Parameters
+    ----------
+    chain : Chain
+    target : (d,) array_like
+        Where the end point (or the point ``link``) should go, in world coordinates.
+    q0 : (n,) array_like
+        The start ("start with previous Q"); within the limits when ``limits`` is True.
+    method : str or Method
+        A key of :data:`METHODS`: ``"pinv"`` (lecture), ``"transpose"``, ``"ccd"``,
+        ``"dls"``, ``"sdls"``, ``"fabrik"``.
+    tol : float
+        Stop when ``|E| < tol`` (same unit as lengths), ``> 0``.
+    max_iter : int or None
+        Iteration cap; None uses the method's own, ``METHODS[method].max_iter``
+        (pinv 1000, dls 1000, sdls 1000, transpose 5000, ccd 2000, fabrik 1000).
+    max_step : float or None
+        The clamp on ``max |L_i|`` per step, in radians (lengths for prismatic joints);
+        default 2 degrees as in the lecture. None: no clamp.
+    rcond : float
+        Truncation of the pseudo-inverse: ``1/s_i -> 0`` where ``s_i < rcond * s_0``.
+    limits : bool
+        Honour the joint limits of the chain (see the module docstring).
+    q_pref, weights : (n,) array_like, optional
+        Preferred pose and weights: ``L = J+ E + (J+ J - I) C`` with
+        ``C_i = w_i (Q_i - Qpref_i)``; since ``J+ J - I`` is minus the null-space
+        projector, the pose leans *toward* ``q_pref`` without disturbing the end point.
+        ``weights`` default to 1. For pinv, dls and sdls (the projector is always the
+        truncated ``J+``).
+    link : (i, s), optional
+        Pull the point at fraction ``s`` in [0, 1] of link ``i`` instead of the end point
+        ("tirer une partie du modele"); joints after ``i`` do not move.
+    orientation : float (2D) or (3, 3) array_like (3D), optional
+        The end frame's wanted orientation (an angle in radians, or a rotation matrix);
+        its error (wrapped angle, or axis-angle vector) times ``orientation_weight`` is
+        stacked under the position error. For pinv, transpose, dls, sdls.
+    orientation_weight : float
+        Length that one radian of orientation error counts as.
+    record_history : bool
+        Keep a :class:`Step` per iteration in ``history`` (switch off for speed).
+    seed, perturbation, max_perturbations, patience, progress_rtol, max_halvings, unreachable_rtol
+        The stall handling of the shared loop (module docstring); ``perturbation`` in radians.
+    **method_options
+        Options of the method: dls ``damping``, ``min_damping``; sdls ``gamma_max``.
+
+    Returns
+    -------
+    IKResult
+
+    Raises
+    ------
+    ValueError
+        Non-finite or wrongly shaped ``target``/``q0``, ``q0`` outside the limits (with
+        ``limits=True``), unknown method, ``tol <= 0``, ``max_step <= 0``, bad ``link``.
+
+    Examples
+    --------
+    >>> from course import planar_chain
+    >>> arm = planar_chain([1.0, 1.0])
+    >>> res = solve(arm, [0.0, 1.5], [0.1, 0.2], method="dls")
+    >>> res.reason, res.iterations < 200
+    ('converged', True)
+    >>> res.history[0].error > res.history[-1].error
+    True
+    >>> far = solve(arm, [3.0, 0.0], [0.1, 0.2])   # out of reach: stretched toward it
+    >>> far.success, far.reason, round(far.error, 4)
+    (False, 'unreachable', 1.0)
+    """
+    if not isinstance(chain, Chain):
+        raise TypeError(f"chain must be a course.Chain, got {type(chain).__name__}")
+    target = as_finite(target, "target", shape=(chain.dim,)).reshape(1, chain.dim)
+    q0 = as_q(q0, chain.n, "q0", batch=False)
+    m, cfg, link, orientation, ow = _prepare(
+        chain, method, tol=tol, max_iter=max_iter, max_step=max_step, rcond=rcond, limits=limits, q_pref=q_pref,
+        weights=weights, link=link, orientation=orientation, orientation_weight=orientation_weight,
+        record=bool(record_history), seed=seed, perturbation=perturbation, max_perturbations=max_perturbations,
+        patience=patience, progress_rtol=progress_rtol, max_halvings=max_halvings, unreachable_rtol=unreachable_rtol,
+        options=method_options, B=1, batch=False,
+    )
+    problem = _make_problem(chain, target, link, orientation, ow)
+    if cfg.limits and problem.has_limits and not chain.within_limits(q0):
+        bad = [i for i in range(chain.n) if not chain.limits[i, 0] <= q0[i] <= chain.limits[i, 1]]
+        raise ValueError(f"q0 must be within the joint limits (limits=True); joints {bad} are outside: "
+                         f"q0={q0.tolist()}, limits={chain.limits.tolist()}")
+    q, err, iters, reason, history = _run_one(m, problem, q0, cfg)
+    return IKResult(
+        q=q.copy(), success=reason == _CONVERGED, iterations=int(iters), error=float(err),
+        reason=_REASON_CODES[reason], history=tuple(history) if history is not None else (),
+    )
+
+
+def solve_many(chain, targets, q0, method="pinv", *, tol=1e-6, max_iter=None, max_step=DEFAULT_MAX_STEP,
+               rcond=1e-3, limits=True, q_pref=None, weights=None, link=None, orientation=None,
+               orientation_weight=1.0, seed=LOOP_DEFAULTS["seed"], perturbation=LOOP_DEFAULTS["perturbation"],
+               max_perturbations=LOOP_DEFAULTS["max_perturbations"], patience=LOOP_DEFAULTS["patience"],
+               progress_rtol=LOOP_DEFAULTS["progress_rtol"], max_halvings=LOOP_DEFAULTS["max_halvings"],
+               unreachable_rtol=LOOP_DEFAULTS["unreachable_rtol"], **method_options) -> BatchResult:
+    """:func:`solve` for many targets at once, vectorised over the batch (one loop, all rows together).
+
+    Every method runs batched. Rows stop independently (a row that has converged or
+    given up is no longer updated), so each row gets what :func:`solve` would give it
+    (the random perturbations after a stall come from one generator for the batch, so
+    they differ from a single solve's; both are seeded).
+
+    Parameters
+    ----------
+    targets : (B, d) array_like
+    q0 : (B, n) or (n,) array_like
+        One start per target, or one for all.
+    orientation : (B,) (2D) or (B, 3, 3) (3D) array_like, optional
+    q_pref : (n,) or (B, n) array_like, optional
+    others
+        As in :func:`solve` (no history).
+
+    Returns
+    -------
+    BatchResult
+
+    Examples
+    --------
+    >>> from course import planar_chain
+    >>> arm = planar_chain([1.0, 1.0])
+    >>> out = solve_many(arm, [[0.0, 1.5], [1.0, 1.0], [3.0, 0.0]], [0.1, 0.2], method="dls")
+    >>> out.success.tolist(), out.reason.tolist()
+    ([True, True, False], ['converged', 'converged', 'unreachable'])
+    """
+    if not isinstance(chain, Chain):
+        raise TypeError(f"chain must be a course.Chain, got {type(chain).__name__}")
+    targets = as_finite(targets, "targets", shape=(None, chain.dim))
+    B = targets.shape[0]
+    q0 = as_q(q0, chain.n, "q0")
+    if q0.ndim == 1:
+        q0 = np.broadcast_to(q0, (B, chain.n)).copy()
+    elif q0.shape[0] != B:
+        raise ValueError(f"q0 must have shape ({chain.n},) or ({B}, {chain.n}) for {B} targets, got {q0.shape}")
+    m, cfg, link, orientation, ow = _prepare(
+        chain, method, tol=tol, max_iter=max_iter, max_step=max_step, rcond=rcond, limits=limits, q_pref=q_pref,
+        weights=weights, link=link, orientation=orientation, orientation_weight=orientation_weight,
+        record=False, seed=seed, perturbation=perturbation, max_perturbations=max_perturbations,
+        patience=patience, progress_rtol=progress_rtol, max_halvings=max_halvings, unreachable_rtol=unreachable_rtol,
+        options=method_options, B=B, batch=True,
+    )
+    if cfg.limits and B and not np.all(chain.within_limits(q0)):
+        bad = np.flatnonzero(~chain.within_limits(q0)).tolist()
+        raise ValueError(f"q0 must be within the joint limits (limits=True); rows {bad[:10]} are outside")
+    if B == 0:
+        z = np.zeros((0, chain.n))
+        return BatchResult(z, np.zeros(0, bool), np.zeros(0, int), np.zeros(0), np.zeros(0, dtype=object))
+    problem = _make_problem(chain, targets, link, orientation, ow)
+    Q, err, iters, reason, _ = _run(m, problem, q0, cfg)
+    return BatchResult(q=Q, success=reason == _CONVERGED, iterations=iters, error=err,
+                       reason=np.array(_REASON_CODES, dtype=object)[reason])

@@ -1,0 +1,214 @@
+"""Fixtures for the real-browser tests: a JupyterLab on 127.0.0.1 and Debian's Chromium driven by Playwright.
+
+- The lab serves a COPY of the notebook fixtures from a temp root (opening a notebook marks
+  it dirty; autosave must not write into the repository), with its own config, runtime,
+  IPython and matplotlib dirs, a random token and a free port. It is stopped with SIGTERM to
+  the one process started here (it shuts its kernels down).
+- Chromium is the system one (``/usr/bin/chromium``, or ``COURSE_CHROMIUM``); Playwright never
+  downloads a browser. Where none is found the tests skip and say why, unless
+  ``COURSE_REQUIRE_BROWSER=1`` (set by ``.ci/run``), where that is a failure.
+- A failing test leaves screenshots in ``COURSE_ARTIFACTS`` (default: a ``browser-artifacts``
+  folder under pytest's temp dir), never in the repository.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import shutil
+import signal
+import socket
+import subprocess
+import sys
+import tempfile
+import time
+import urllib.request
+from pathlib import Path
+
+import pytest
+
+HERE = Path(__file__).resolve().parent
+REPO = HERE.parents[1]
+CHROMIUM_CANDIDATES = ("chromium", "chromium-browser", "google-chrome", "google-chrome-stable")
+CHROMIUM_ARGS = [
+    "--headless", "--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run",
+    "--disable-background-networking", "--disable-component-update", "--disable-sync",
+    "--disable-dev-shm-usage", "--force-device-scale-factor=1",
+]
+
+
+def _required() -> bool:
+    return os.environ.get("COURSE_REQUIRE_BROWSER", "") not in ("", "0")
+
+
+def _unavailable(reason: str):
+    """Skip on a student's machine; fail where the browser tests are required (CI)."""
+    if _required():
+        pytest.fail(f"COURSE_REQUIRE_BROWSER=1 but {reason}", pytrace=False)
+    pytest.skip(reason)
+
+
+def find_chromium() -> str | None:
+    """Path of a Chromium to drive: ``COURSE_CHROMIUM``, else /usr/bin/chromium or one on PATH."""
+    env = os.environ.get("COURSE_CHROMIUM")
+    if env:
+        return env if os.access(env, os.X_OK) else None
+    if os.access("/usr/bin/chromium", os.X_OK):
+        return "/usr/bin/chromium"
+    for name in CHROMIUM_CANDIDATES:
+        path = shutil.which(name)
+        if path:
+            return path
+    return None
+
+
+@pytest.fixture(scope="session")
+def chromium_path():
+    path = find_chromium()
+    if path is None:
+        _unavailable("no Chromium found (install Debian's: apt-get install chromium; or set COURSE_CHROMIUM)")
+    return path
+
+
+@pytest.fixture(scope="session")
+def artifacts_dir(tmp_path_factory) -> Path:
+    path = Path(os.environ.get("COURSE_ARTIFACTS") or tmp_path_factory.getbasetemp() / "browser-artifacts")
+    path.mkdir(parents=True, exist_ok=True)
+    return path
+
+
+def _free_port() -> int:
+    with socket.socket(socket.AF_INET, socket.SOCK_STREAM) as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+class Lab:
+    """A running JupyterLab: ``url`` (with no trailing slash), ``token``, ``root`` (the served copy)."""
+
+    def __init__(self, url, token, root, log, proc):
+        self.url, self.token, self.root, self.log, self.proc = url, token, root, log, proc
+
+    def notebook_url(self, name: str) -> str:
+        return f"{self.url}/lab/tree/{name}?token={self.token}"
+
+    def log_tail(self, n: int = 40) -> str:
+        try:
+            return "\n".join(self.log.read_text(errors="replace").splitlines()[-n:])
+        except OSError:
+            return ""
+
+
+def _stop(proc: subprocess.Popen, timeout: float = 20.0) -> None:
+    """SIGTERM the lab we started (it shuts its kernels down); SIGKILL that PID only if it hangs."""
+    if proc.poll() is not None:
+        return
+    proc.send_signal(signal.SIGTERM)
+    try:
+        proc.wait(timeout=timeout)
+    except subprocess.TimeoutExpired:
+        proc.kill()
+        proc.wait(timeout=5)
+
+
+@pytest.fixture(scope="session")
+def lab(chromium_path):
+    """JupyterLab on 127.0.0.1 serving a temp copy of tests/browser/*.ipynb; stopped at the end."""
+    try:
+        import jupyterlab  # noqa: F401
+    except ImportError:
+        _unavailable("jupyterlab is not installed (pip install -e '.[test]')")
+    tmp = Path(tempfile.mkdtemp(prefix="course-lab-"))
+    root = tmp / "root"
+    root.mkdir()
+    for nb in HERE.glob("*.ipynb"):
+        shutil.copy(nb, root / nb.name)
+    env = dict(os.environ)
+    for var, sub in (("JUPYTER_CONFIG_DIR", "config"), ("JUPYTER_RUNTIME_DIR", "runtime"),
+                     ("IPYTHONDIR", "ipython"), ("MPLCONFIGDIR", "mpl")):
+        (tmp / sub).mkdir()
+        env[var] = str(tmp / sub)
+    (tmp / "config" / "labconfig").mkdir()
+    (tmp / "config" / "labconfig" / "page_config.json").write_text(
+        json.dumps({"disabledExtensions": {"@jupyterlab/apputils-extension:announcements": True}}))
+    env["PYTHONPATH"] = os.pathsep.join(p for p in (str(REPO), env.get("PYTHONPATH", "")) if p)
+    env.pop("MPLBACKEND", None)  # the notebook picks its backend (%matplotlib widget)
+    port = _free_port()
+    token = os.urandom(16).hex()
+    log = tmp / "lab.log"
+    cmd = [sys.executable, "-m", "jupyter", "lab", "--no-browser", "--ip=127.0.0.1", f"--port={port}",
+           f"--IdentityProvider.token={token}", f"--ServerApp.root_dir={root}", "--ServerApp.port_retries=0",
+           "--LabApp.news_url=None", "--LabApp.check_for_updates_class=jupyterlab.NeverCheckForUpdate"]
+    if hasattr(os, "geteuid") and os.geteuid() == 0:
+        cmd.append("--allow-root")
+    with open(log, "wb") as out:
+        proc = subprocess.Popen(cmd, cwd=root, env=env, stdout=out, stderr=subprocess.STDOUT)
+    url = f"http://127.0.0.1:{port}"
+    lab = Lab(url, token, root, log, proc)
+    try:
+        deadline = time.monotonic() + 60
+        while True:
+            if proc.poll() is not None:
+                pytest.fail(f"JupyterLab exited with code {proc.returncode}:\n{lab.log_tail()}", pytrace=False)
+            try:
+                with urllib.request.urlopen(f"{url}/api/status?token={token}", timeout=2) as r:
+                    if r.status == 200:
+                        break
+            except OSError:
+                pass
+            if time.monotonic() > deadline:
+                pytest.fail(f"JupyterLab did not answer on {url} within 60 s:\n{lab.log_tail()}", pytrace=False)
+            time.sleep(0.25)
+        yield lab
+    finally:
+        _stop(proc)
+        shutil.rmtree(tmp, ignore_errors=True)
+
+
+@pytest.fixture(scope="session")
+def browser_context(chromium_path, tmp_path_factory):
+    """A persistent Chromium context (Playwright refuses --user-data-dir in launch args)."""
+    try:
+        from playwright.sync_api import sync_playwright
+    except ImportError:
+        _unavailable("the playwright Python package is not installed (pip install -e '.[test]')")
+    profile = tmp_path_factory.mktemp("chromium-profile")
+    with sync_playwright() as p:
+        try:
+            context = p.chromium.launch_persistent_context(
+                str(profile), executable_path=chromium_path, headless=True, args=CHROMIUM_ARGS,
+                viewport={"width": 1400, "height": 1000}, device_scale_factor=1)
+        except Exception as exc:  # a broken browser install is "no browser" for the skip logic
+            _unavailable(f"Chromium at {chromium_path} did not start: {exc}")
+        try:
+            yield context
+        finally:
+            context.close()
+
+
+@pytest.hookimpl(hookwrapper=True)
+def pytest_runtest_makereport(item, call):
+    outcome = yield
+    rep = outcome.get_result()
+    setattr(item, f"rep_{rep.when}", rep)
+
+
+@pytest.fixture
+def page(request, browser_context, artifacts_dir):
+    """A fresh page; on failure its screenshot (and console log) go to the artifacts folder."""
+    pg = browser_context.new_page()
+    console = []
+    pg.on("console", lambda msg: console.append(f"{msg.type}: {msg.text}"))
+    yield pg
+    failed = any(getattr(request.node, f"rep_{when}", None) is not None and getattr(request.node, f"rep_{when}").failed
+                 for when in ("setup", "call"))
+    if failed:
+        name = request.node.name.replace("/", "_")
+        shot = artifacts_dir / f"{name}.png"
+        try:
+            pg.screenshot(path=str(shot), full_page=True)
+            (artifacts_dir / f"{name}.console.txt").write_text("\n".join(console))
+            print(f"\nscreenshot of the failure: {shot}")
+        except Exception as exc:  # the page may be gone; the failure itself is what matters
+            print(f"\ncould not save a screenshot: {exc}")
+    pg.close()

@@ -1,0 +1,220 @@
+"""course.grading (checks inside notebooks) and course.grade (the batch grader).
+
+The kernel tests grade everything in one batch (``--jobs 2``): every solution notebook,
+every generated exercise and the zoo of bad submissions in tests/grading_zoo/.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import io
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import nbformat
+import numpy as np
+import pytest
+
+from course.grade import ProgressBar, find_submissions, merge, table
+from course.grading import Question, expect_close, forbidden_names
+
+ROOT = Path(__file__).resolve().parents[1]
+ZOO = ROOT / "tests" / "grading_zoo"
+SOLUTIONS = sorted((ROOT / "solutions").glob("*.ipynb"))
+EXERCISES = sorted((ROOT / "exercises").glob("*.ipynb"))
+
+
+# -- the check library, without a kernel ----------------------------------------------------------
+
+
+def _question(func, forbid=(), **kw):
+    q = Question("demo", points=3, answer="f", forbid=forbid, namespace={"f": func} if func else {}, **kw)
+
+    @q.part(1, "f(2) is 4")
+    def _(f):
+        expect_close(f(2.0), 4.0, "f(2.0)")
+
+    @q.part(2, "f of a vector doubles it")
+    def _(f):
+        expect_close(f(np.array([1.0, 2.0])), [2.0, 4.0], "f([1, 2])")
+
+    return q
+
+
+def test_points_are_earned_per_part_with_specific_messages():
+    r = _question(lambda x: x * 2).run()
+    assert (r.points, r.status) == (3, "passed")
+    r = _question(lambda x: x * 2 if np.ndim(x) == 0 else x).run()
+    assert (r.points, r.status) == (1, "partial")
+    assert r.parts[1].message == "f([1, 2]) differs at index 0: expected [2.0, 4.0], got [1.0, 2.0]"
+
+
+def test_not_implemented_and_missing_give_zero_without_raising():
+    def stub(x):
+        raise NotImplementedError()
+
+    r = _question(stub).run()
+    assert (r.points, r.status) == (0, "not implemented") and "not implemented" in r.message
+    r = _question(None).run()
+    assert (r.points, r.status) == (0, "missing") and "`f` is not defined" in r.message
+
+
+def test_student_exceptions_name_the_call_and_check_bugs_are_not_blamed_on_the_student():
+    def bad(x):
+        raise ValueError("no")
+
+    r = _question(bad).run()
+    assert r.points == 0 and "your function raised ValueError: no when called as f(2.0)" in r.parts[0].message
+    q = Question("bug", points=1, answer="f", namespace={"f": abs})
+
+    @q.part(1, "buggy check")
+    def _(f):
+        return 1 / 0
+
+    r = q.run()
+    assert r.status == "check error" and "tell your instructor" in r.parts[0].message
+
+
+def test_calls_into_the_package_implementation_are_flagged_statically_and_at_run_time():
+    from course import planar_chain
+
+    def static_cheat(x):
+        return planar_chain([1.0]).end_point([0.0]) * 0 + 2 * x
+
+    assert forbidden_names(static_cheat, ["course.chain.Chain.end_point"]) == ["course.chain.Chain.end_point"]
+    r = _question(static_cheat, forbid=["course.chain.Chain.end_point"]).run()
+    assert (r.points, r.status) == (0, "forbidden") and "course.chain.Chain.end_point" in r.message
+
+    def sneaky(x):
+        arm = planar_chain([1.0])
+        getattr(arm, "end" + "_point")([0.0])  # invisible to the static check
+        return 2 * x
+
+    assert forbidden_names(sneaky, ["course.chain.Chain.end_point"]) == []
+    r = _question(sneaky, forbid=["course.chain.Chain.end_point"]).run()
+    assert r.status == "forbidden"
+    from course.chain import Chain
+
+    assert Chain.end_point.__name__ == "end_point" and not hasattr(Chain.end_point, "__wrapped__")  # restored
+
+    def helper(x):
+        return np.linalg.pinv(np.atleast_2d(x))
+
+    def through_a_helper(x):
+        return 2 * x + 0 * helper(x).sum()
+
+    assert forbidden_names(through_a_helper, ["numpy.linalg.pinv"]) == ["numpy.linalg.pinv"]
+    assert forbidden_names(lambda x: 2 * x, ["numpy.linalg.pinv"]) == []
+
+
+def test_merge_takes_checks_from_the_source_and_answers_from_the_student():
+    src = nbformat.read(ROOT / "solutions" / "01-forward-kinematics.ipynb", as_version=4)
+    sub = nbformat.read(ZOO / "edited_checks.ipynb", as_version=4)
+    extra = nbformat.v4.new_code_cell("helper = 1")
+    sub.cells.insert(3, extra)
+    del sub.cells[0]  # the student deleted the title
+    nb, notes = merge(src, sub)
+    ids = [c.metadata.get("nbgrader", {}).get("grade_id") for c in nb.cells]
+    src_ids = [c.metadata["nbgrader"]["grade_id"] for c in src.cells]
+    assert [i for i in ids if i] == src_ids and notes == []
+    by_id = {c.metadata.get("nbgrader", {}).get("grade_id"): c for c in nb.cells}
+    assert "BEGIN HIDDEN TESTS" in by_id["fk-planar"].source  # the real check, with hidden tests
+    assert "trans2(length, 0.0) @ rot2(angle)" in by_id["fk-planar-answer"].source  # the student's answer
+    assert any(c.source == "helper = 1" for c in nb.cells)
+
+
+def test_find_submissions_and_progress_bar_and_table():
+    subs = find_submissions([ZOO])
+    assert {s.student for s in subs} >= {"cheater", "kernel_death", "infinite_loop"}
+    out = io.StringIO()
+    bar = ProgressBar(3, stream=out, width=6)
+    for name in "abc":
+        bar.update(name)
+    bar.close()
+    assert out.getvalue().split("\r")[-1] == "[######] 3/3 100%  c\n"
+    text = table([{"student": "ann", "exercise": "01", "total": 2.0, "max_total": 3.0, "notes": [],
+                   "questions": [{"status": "passed"}, {"status": "timed out"}]}])
+    assert "ann" in text and "2/3" in text and "timed out" in text
+
+
+# -- the grader, in kernels: one batch for everything -------------------------------------------------
+
+
+def _digest(paths):
+    return {str(p): hashlib.sha256(p.read_bytes()).hexdigest() for p in paths}
+
+
+@pytest.fixture(scope="module")
+def graded(tmp_path_factory):
+    cwd = tmp_path_factory.mktemp("grader-cwd")
+    originals = sorted(ZOO.glob("*.ipynb")) + SOLUTIONS + EXERCISES
+    before = _digest(originals)
+    cmd = [sys.executable, "-m", "course.grade", str(ZOO), *map(str, SOLUTIONS), *map(str, EXERCISES),
+           "--out", "out", "--jobs", "2", "--cell-timeout", "4", "--total-timeout", "60", "--progress"]
+    proc = subprocess.run(cmd, cwd=cwd, capture_output=True, text=True, timeout=600)
+    assert proc.returncode == 0, proc.stderr
+    results = json.loads((cwd / "out" / "grades.json").read_text())
+    return {"cwd": cwd, "proc": proc, "results": results, "before": before, "after": _digest(originals)}
+
+
+def _by_submission(graded, path):
+    [res] = [r for r in graded["results"] if Path(r["submission"]) == path]
+    return res
+
+
+def test_originals_are_byte_identical_and_no_scratch_files_appear(graded):
+    assert graded["after"] == graded["before"]
+    assert sorted(p.name for p in graded["cwd"].iterdir()) == ["out"]
+    assert sorted(p.name for p in (graded["cwd"] / "out").iterdir()) == ["feedback", "grades.csv", "grades.json"]
+
+
+@pytest.mark.parametrize("path", SOLUTIONS, ids=lambda p: p.stem)
+def test_every_solution_scores_full_marks(graded, path):
+    res = _by_submission(graded, path)
+    assert res["max_total"] > 0 and res["total"] == res["max_total"], json.dumps(res, indent=1)
+    assert all(q["status"] == "passed" for q in res["questions"])
+
+
+@pytest.mark.parametrize("path", EXERCISES, ids=lambda p: p.stem)
+def test_every_exercise_scores_zero_saying_not_implemented(graded, path):
+    res = _by_submission(graded, path)
+    assert res["questions"] and res["total"] == 0
+    for q in res["questions"]:
+        assert q["status"] == "not implemented" and "not implemented" in q["feedback"], q
+
+
+ZOO_EXPECTED = json.loads((ZOO / "expected.json").read_text())
+
+
+@pytest.mark.parametrize("name", sorted(ZOO_EXPECTED))
+def test_zoo_gets_exactly_the_expected_points_and_reasons(graded, name):
+    res = _by_submission(graded, ZOO / f"{name}.ipynb")
+    got = {q["grade_id"]: q for q in res["questions"]}
+    assert set(got) == set(ZOO_EXPECTED[name])
+    for gid, (points, status, reason) in ZOO_EXPECTED[name].items():
+        assert (got[gid]["points"], got[gid]["status"]) == (points, status), got[gid]["feedback"]
+        assert reason in got[gid]["feedback"] + " ".join(res["notes"]), got[gid]["feedback"]
+
+
+def test_result_files_are_complete_and_small(graded):
+    out = graded["cwd"] / "out"
+    rows = (out / "grades.csv").read_text().splitlines()
+    assert rows[0].startswith("student,exercise,submission,total,max_total,fk-planar,fk-mixed")
+    assert len(rows) == 1 + len(graded["results"]) == 1 + len(ZOO_EXPECTED) + len(SOLUTIONS) + len(EXERCISES)
+    assert (out / "grades.json").stat().st_size < 500_000  # the huge outputs were dropped
+    assert "timed out after 4 s" in (out / "feedback" / "infinite_loop.txt").read_text()
+    assert "[" in graded["proc"].stderr and f"{len(rows) - 1}/{len(rows) - 1}" in graded["proc"].stderr  # the bar
+    assert "kernel_death" in graded["proc"].stdout  # the table
+
+
+def test_the_zoo_files_are_what_its_builder_makes(tmp_path):
+    sys.path.insert(0, str(ZOO))
+    try:
+        import build
+    finally:
+        sys.path.remove(str(ZOO))
+    texts = build.build(tmp_path)
+    for name, text in texts.items():
+        assert (ZOO / name).read_text(encoding="utf-8") == text, name

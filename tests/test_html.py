@@ -1,0 +1,111 @@
+"""The HTML rendering of the course (``make html`` = ``tools/build_html.py``) builds and holds real content.
+
+The whole course is built once, with the same command line the Makefile uses, into a
+temporary folder; then every chapter's page is checked for its title and its outputs, and
+every link between pages is followed.
+"""
+
+import html
+import importlib.util
+import re
+import subprocess
+import sys
+from pathlib import Path
+
+import nbformat
+import pytest
+
+ROOT = Path(__file__).resolve().parents[1]
+NOTEBOOKS = ROOT / "notebooks"
+SCRIPT = ROOT / "tools" / "build_html.py"
+
+_spec = importlib.util.spec_from_file_location("build_html", SCRIPT)
+build_html = importlib.util.module_from_spec(_spec)
+sys.modules["build_html"] = build_html
+_spec.loader.exec_module(build_html)
+
+CHAPTERS = sorted(NOTEBOOKS.glob("[0-9][0-9]-*.ipynb"))
+PNG = re.compile(r'<img[^>]+src="data:image/png;base64,[A-Za-z0-9+/=]{200,}')
+
+
+def _snapshot(folder: Path) -> dict:
+    return {p.relative_to(folder): (p.stat().st_size, p.stat().st_mtime_ns) for p in folder.rglob("*") if p.is_file()}
+
+
+def _title(nb_path: Path) -> str:
+    first = nbformat.read(nb_path, as_version=4).cells[0]
+    line = first.source.lstrip().splitlines()[0]
+    assert first.cell_type == "markdown" and line.startswith("# "), f"{nb_path.name}: cell 1 must start with an H1"
+    return re.sub(r"[*_`]", "", line[2:]).strip()
+
+
+def _h1s(page: str) -> list[str]:
+    return [html.unescape(re.sub(r"<[^>]+>|¶", "", h)).strip() for h in re.findall(r"<h1[^>]*>(.*?)</h1>", page, re.S)]
+
+
+@pytest.fixture(scope="module")
+def site(tmp_path_factory):
+    out = tmp_path_factory.mktemp("html")
+    before = _snapshot(NOTEBOOKS)
+    proc = subprocess.run([sys.executable, str(SCRIPT), "--out", str(out), "--jobs", "2"], cwd=ROOT,
+                          capture_output=True, text=True, timeout=900)
+    assert proc.returncode == 0, f"the HTML build failed:\n{proc.stdout}\n{proc.stderr[-4000:]}"
+    assert _snapshot(NOTEBOOKS) == before, "the HTML build changed files in notebooks/"
+    return out
+
+
+def test_there_are_chapters_to_build():
+    assert CHAPTERS, "no chapter notebooks found in notebooks/"
+
+
+@pytest.mark.parametrize("nb_path", CHAPTERS, ids=[p.stem for p in CHAPTERS])
+def test_chapter_page_has_title_and_rendered_outputs(site, nb_path):
+    page_path = site / f"{nb_path.stem}.html"
+    assert page_path.exists(), f"no page for {nb_path.name}"
+    page = page_path.read_text(encoding="utf-8")
+    assert _title(nb_path) in _h1s(page), f"{page_path.name}: H1 {_title(nb_path)!r} not found in {_h1s(page)}"
+    outputs = re.findall(r'<div class="jp-OutputArea-output[^"]*"[^>]*>', page)
+    assert outputs, f"{page_path.name}: no executed output at all"
+    assert PNG.search(page), f"{page_path.name}: no rendered figure"
+
+
+def test_index_is_the_course_map_and_links_every_chapter(site):
+    page = (site / "index.html").read_text(encoding="utf-8")
+    assert _title(NOTEBOOKS / "index.ipynb") in _h1s(page)
+    assert "chapters in the map" in page  # the checked output of the map's own consistency check
+    hrefs = set(re.findall(r'href="([^"#]+\.html)', page))
+    for nb_path in CHAPTERS:
+        assert f"{nb_path.stem}.html" in hrefs, f"index.html does not link {nb_path.stem}.html"
+
+
+def test_every_local_link_between_pages_resolves(site):
+    pages = sorted(site.rglob("*.html"))
+    assert len(pages) >= len(CHAPTERS) + 1
+    broken = []
+    for page_path in pages:
+        for href in re.findall(r'href="([^"#:]+\.(?:html|ipynb))(?:#[^"]*)?"', page_path.read_text(encoding="utf-8")):
+            if not (page_path.parent / href).resolve().exists():
+                broken.append(f"{page_path.relative_to(site)} -> {href}")
+    assert not broken, "broken links:\n" + "\n".join(broken)
+
+
+def test_links_are_rewritten_to_pages():
+    assert build_html.rewrite_links('href="02-analytic-solutions.ipynb"') == 'href="02-analytic-solutions.html"'
+    assert build_html.rewrite_links('href="../exercises/05-x.ipynb#q1"') == 'href="exercises/05-x.html#q1"'
+    assert build_html.rewrite_links('href="../notebooks/05-x.ipynb"', from_exercises=True) == 'href="../05-x.html"'
+    assert build_html.rewrite_links('href="https://example.org/a.ipynb"') == 'href="https://example.org/a.ipynb"'
+
+
+def test_build_refuses_to_write_into_notebooks():
+    with pytest.raises(ValueError, match="must not lie inside"):
+        build_html.build(NOTEBOOKS / "html", [], exercises=False)
+
+
+def test_a_failing_notebook_fails_the_build(tmp_path):
+    bad = tmp_path / "99-broken.ipynb"
+    nb = nbformat.v4.new_notebook(cells=[nbformat.v4.new_markdown_cell("# Broken"),
+                                         nbformat.v4.new_code_cell("raise RuntimeError('boom')")])
+    nb.metadata["kernelspec"] = {"name": "python3", "display_name": "Python 3", "language": "python"}
+    nbformat.write(nb, bad)
+    with pytest.raises(RuntimeError, match="99-broken.ipynb"):
+        build_html.build(tmp_path / "out", [bad], exercises=False, jobs=1, log=lambda *_: None)

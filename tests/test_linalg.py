@@ -1,0 +1,179 @@
+"""course.linalg: the teaching SVD against numpy, the truncated pseudo-inverse, the null-space projector."""
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+from hypothesis.extra.numpy import arrays
+
+from course.linalg import null_space_projector, pinv, svd
+
+RNG = np.random.default_rng(20261214)
+
+
+def _check_svd(A, atol=1e-10):
+    U, s, Vt = svd(A)
+    m, n = A.shape
+    k = min(m, n)
+    assert U.shape == (m, k) and s.shape == (k,) and Vt.shape == (k, n)
+    scale = max(1.0, np.abs(A).max())
+    np.testing.assert_allclose(U @ np.diag(s) @ Vt, A, atol=atol * scale)
+    np.testing.assert_allclose(U.T @ U, np.eye(k), atol=1e-9)
+    np.testing.assert_allclose(Vt @ Vt.T, np.eye(k), atol=1e-9)
+    assert np.all(s >= 0)
+    assert np.all(np.diff(s) <= 1e-12 * scale), "singular values must be sorted descending"
+    np.testing.assert_allclose(s, np.linalg.svd(A, compute_uv=False), atol=atol * scale)
+    return U, s, Vt
+
+
+@pytest.mark.parametrize("shape", [(1, 1), (3, 3), (6, 3), (9, 2), (2, 7), (3, 8), (1, 5), (5, 1), (2, 50)])
+def test_svd_matches_numpy_on_random_matrices(shape):
+    for _ in range(5):
+        _check_svd(RNG.normal(size=shape))
+
+
+@pytest.mark.parametrize("shape,rank", [((5, 4), 2), ((4, 6), 1), ((6, 6), 3), ((3, 3), 0)])
+def test_svd_rank_deficient(shape, rank):
+    m, n = shape
+    A = RNG.normal(size=(m, rank)) @ RNG.normal(size=(rank, n)) if rank else np.zeros(shape)
+    U, s, Vt = _check_svd(A)
+    assert np.sum(s > 1e-10) == rank  # rank = number of non-zero singular values
+    assert np.allclose(s[rank:], 0.0, atol=1e-10)
+
+
+@pytest.mark.parametrize("cond", [1e3, 1e8, 1e12])
+def test_svd_ill_conditioned(cond):
+    Q1, _ = np.linalg.qr(RNG.normal(size=(6, 4)))
+    Q2, _ = np.linalg.qr(RNG.normal(size=(4, 4)))
+    s_true = np.logspace(0, -np.log10(cond), 4)
+    A = Q1 @ np.diag(s_true) @ Q2.T
+    U, s, Vt = _check_svd(A, atol=1e-12)
+    np.testing.assert_allclose(s, s_true, rtol=1e-3, atol=1e-14)
+
+
+def test_svd_of_a_planar_jacobian_at_a_singular_pose():
+    J = np.array([[0.0, 0.0, 0.0], [3.0, 2.0, 1.0]])  # stretched 3-link arm along x
+    U, s, Vt = _check_svd(J)
+    assert s[1] == 0.0
+    np.testing.assert_allclose(np.abs(U[:, 0]), [0.0, 1.0])
+
+
+@settings(max_examples=60, deadline=None)
+@given(arrays(np.float64, st.tuples(st.integers(1, 6), st.integers(1, 6)),
+              elements=st.floats(-10, 10, allow_nan=False, allow_subnormal=False)))
+def test_svd_property_reconstruction_and_orthogonality(A):
+    _check_svd(A, atol=1e-9)
+
+
+def test_svd_rejects_bad_input():
+    with pytest.raises(ValueError, match="A must be a matrix"):
+        svd(np.ones(3))
+    with pytest.raises(ValueError, match="finite"):
+        svd([[1.0, np.nan]])
+
+
+# --- pinv ------------------------------------------------------------------------------------
+@pytest.mark.parametrize("shape", [(2, 5), (3, 3), (6, 2), (2, 2), (3, 7)])
+def test_pinv_penrose_conditions_full_rank(shape):
+    for _ in range(5):
+        A = RNG.normal(size=shape)
+        P = pinv(A)
+        assert P.shape == shape[::-1]
+        np.testing.assert_allclose(A @ P @ A, A, atol=1e-10)
+        np.testing.assert_allclose(P @ A @ P, P, atol=1e-10)
+        np.testing.assert_allclose((A @ P).T, A @ P, atol=1e-10)
+        np.testing.assert_allclose((P @ A).T, P @ A, atol=1e-10)
+        np.testing.assert_allclose(P, np.linalg.pinv(A), atol=1e-10)
+
+
+def test_pinv_truncates_below_rcond_times_s0():
+    U, _ = np.linalg.qr(RNG.normal(size=(3, 3)))
+    V, _ = np.linalg.qr(RNG.normal(size=(3, 3)))
+    A = U @ np.diag([2.0, 1e-2, 1e-4]) @ V.T
+    want = V @ np.diag([0.5, 100.0, 0.0]) @ U.T  # 1e-4 < 1e-3 * 2: dropped; 1e-2 kept
+    np.testing.assert_allclose(pinv(A, rcond=1e-3), want, atol=1e-8)
+    np.testing.assert_allclose(pinv(A, rcond=0.0), np.linalg.pinv(A, rcond=0.0), rtol=1e-6)
+    np.testing.assert_allclose(pinv(A, rcond=0.1), V[:, :1] @ U[:, :1].T * 0.5, atol=1e-10)
+
+
+def test_pinv_matches_the_teaching_svd():
+    for shape in [(2, 6), (5, 3)]:
+        A = RNG.normal(size=shape)
+        U, s, Vt = svd(A)
+        keep = s >= 1e-3 * s[0]
+        s_inv = np.where(keep, 1.0 / s, 0.0)
+        np.testing.assert_allclose(pinv(A), Vt.T @ np.diag(s_inv) @ U.T, atol=1e-10)
+
+
+def test_pinv_least_squares_for_tall_matrices():
+    A = RNG.normal(size=(8, 3))
+    b = RNG.normal(size=8)
+    x = pinv(A) @ b
+    np.testing.assert_allclose(x, np.linalg.lstsq(A, b, rcond=None)[0], atol=1e-10)
+    for _ in range(20):  # any other x is no better
+        y = x + RNG.normal(scale=0.1, size=3)
+        assert np.linalg.norm(A @ y - b) >= np.linalg.norm(A @ x - b) - 1e-12
+
+
+def test_pinv_minimum_norm_for_wide_matrices():
+    A = RNG.normal(size=(2, 6))  # like a planar Jacobian of 6 joints
+    b = RNG.normal(size=2)
+    x = pinv(A) @ b
+    np.testing.assert_allclose(A @ x, b, atol=1e-10)  # a solution...
+    N = np.eye(6) - pinv(A) @ A
+    for _ in range(20):  # ...of minimum norm among all solutions x + (null vector)
+        y = x + N @ RNG.normal(size=6)
+        np.testing.assert_allclose(A @ y, b, atol=1e-10)
+        assert np.linalg.norm(y) >= np.linalg.norm(x) - 1e-12
+
+
+def test_pinv_rank_deficient_and_zero():
+    A = np.outer([1.0, 2.0], [1.0, 0.0, -1.0])
+    P = pinv(A)
+    np.testing.assert_allclose(A @ P @ A, A, atol=1e-12)
+    np.testing.assert_allclose(P @ A @ P, P, atol=1e-12)
+    assert np.all(pinv(np.zeros((2, 3))) == 0.0)
+
+
+def test_pinv_on_a_stack():
+    A = RNG.normal(size=(4, 2, 5))
+    P = pinv(A)
+    assert P.shape == (4, 5, 2)
+    for i in range(4):
+        np.testing.assert_allclose(P[i], pinv(A[i]), atol=1e-12)
+
+
+def test_pinv_rejects_bad_input():
+    with pytest.raises(ValueError, match="rcond"):
+        pinv(np.eye(2), rcond=-1)
+    with pytest.raises(ValueError, match="finite"):
+        pinv([[np.inf, 0.0]])
+
+
+# --- null-space projector -------------------------------------------------------------------------
+def test_null_space_projector_annihilates_and_has_the_lecture_sign():
+    for n in (2, 3, 5, 8):
+        J = RNG.normal(size=(2, n))
+        N = null_space_projector(J)
+        np.testing.assert_allclose(N, pinv(J) @ J - np.eye(n), atol=1e-12)
+        for _ in range(10):
+            C = RNG.normal(size=n)
+            np.testing.assert_allclose(J @ N @ C, 0.0, atol=1e-10)  # J (J+J - I) C = 0
+            assert C @ N @ C <= 1e-12  # minus a projector: N C points against C
+        P = -N  # the orthogonal projector onto the null space
+        np.testing.assert_allclose(P @ P, P, atol=1e-10)
+        np.testing.assert_allclose(P, P.T, atol=1e-12)
+        assert round(np.trace(P)) == n - 2
+
+
+def test_null_space_projector_with_a_given_pinv_and_checks_its_shape():
+    J = RNG.normal(size=(2, 4))
+    Jp = pinv(J)
+    np.testing.assert_allclose(null_space_projector(J, Jp), null_space_projector(J), atol=1e-12)
+    with pytest.raises(ValueError, match="J_pinv"):
+        null_space_projector(J, np.zeros((2, 4)))
+
+
+def test_null_space_projector_is_zero_for_a_full_rank_square_jacobian():
+    J = RNG.normal(size=(3, 3))
+    np.testing.assert_allclose(null_space_projector(J), 0.0, atol=1e-10)
