@@ -9,7 +9,7 @@ loop of 4x4 matrix products). All numbers of a table come from the same run.
 Aims (issue 2): single calls within 2x of the reference at every N; batched cost per
 configuration at least 20x below the single-call cost.
 
-    python benchmarks/bench_kinematics.py [--repeats 7] [--batch 10000]
+    python benchmarks/bench_kinematics.py [--repeats 21] [--batch 10000] [--clock cpu|wall]
 """
 
 from __future__ import annotations
@@ -72,26 +72,38 @@ def ref_spatial(q, axes, lengths):
 
 # -- timing -------------------------------------------------------------------------------------
 
+# CPU time of this process by default (all its threads): other programs on a busy machine then
+# disturb the numbers much less than they disturb wall-clock time. --clock wall switches.
+CLOCK = time.process_time
 
-def per_call(fn, *, repeats, min_time=0.05):
-    """Median over ``repeats`` of the time per call of ``fn()`` (seconds), calls looped to ``min_time``."""
+
+def calls_for(fn, min_time):
+    """How many calls of ``fn`` take about ``min_time`` seconds."""
     fn()
     number = 1
     while True:
-        t0 = time.perf_counter()
+        t0 = CLOCK()
         for _ in range(number):
             fn()
-        if time.perf_counter() - t0 >= min_time / 5 or number >= 1 << 20:
-            break
+        elapsed = CLOCK() - t0
+        if elapsed >= min_time / 4 or number >= 1 << 20:
+            return max(1, int(number * min_time / max(elapsed, 1e-9)))
         number *= 2
-    number = max(1, int(number * (min_time / 5) / max(time.perf_counter() - t0, 1e-9)))
-    times = []
+
+
+def per_call(fns, *, repeats, min_time=0.005):
+    """Median time per call (seconds) of each callable over ``repeats`` short samples (about
+    ``min_time`` each); the callables take turns sample by sample, so that a busy machine slows
+    them alike and their ratios stay meaningful."""
+    numbers = [calls_for(fn, min_time) for fn in fns]
+    times = [[] for _ in fns]
     for _ in range(repeats):
-        t0 = time.perf_counter()
-        for _ in range(number):
-            fn()
-        times.append((time.perf_counter() - t0) / number)
-    return statistics.median(times)
+        for fn, number, out in zip(fns, numbers, times, strict=True):
+            t0 = CLOCK()
+            for _ in range(number):
+                fn()
+            out.append((CLOCK() - t0) / number)
+    return [statistics.median(t) for t in times]
 
 
 def spatial_chain(n, rng):
@@ -104,9 +116,12 @@ def spatial_chain(n, rng):
 
 def main(argv=None):
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--repeats", type=int, default=7, help="repeats for each median (default 7)")
+    parser.add_argument("--repeats", type=int, default=21, help="samples for each median (default 21)")
     parser.add_argument("--batch", type=int, default=10_000, help="batch size B (default 10000)")
+    parser.add_argument("--clock", choices=["cpu", "wall"], default="cpu", help="process CPU time or wall time")
     args = parser.parse_args(argv)
+    global CLOCK
+    CLOCK = time.process_time if args.clock == "cpu" else time.perf_counter
     rng = np.random.default_rng(0)
     B = args.batch
 
@@ -120,9 +135,12 @@ def main(argv=None):
 
     header = (
         f"{'chain':<13} | {'single: course':>14} {'ref':>9} {'ratio':>6} | "
-        f"{'batched/config: course':>22} {'ref':>9} {'ratio':>6} | {'single/batched':>14}"
+        f"{'batched/config: course':>22} {'ref':>9} {'ratio':>6} {'sin+cos':>8} | {'single/batched':>14}"
     )
-    print(f"end_point(q) + jacobian(q); medians of {args.repeats} repeats; times in microseconds; B = {B}")
+    print(
+        f"end_point(q) + jacobian(q); medians of {args.repeats} interleaved samples; "
+        f"{args.clock} time in microseconds; B = {B}"
+    )
     print(header)
     print("-" * len(header))
     worst_single, worst_speedup = 0.0, np.inf
@@ -143,21 +161,33 @@ def main(argv=None):
             chain.end_point(Q)
             chain.jacobian(Q)
 
-        t_single = per_call(course_single, repeats=args.repeats)
-        t_ref = per_call(lambda q=q, ref=ref: ref(q), repeats=args.repeats)
-        t_batch = per_call(course_batch, repeats=args.repeats, min_time=0.2) / B
-        t_ref_batch = per_call(lambda Q=Q, ref=ref: ref(Q), repeats=args.repeats, min_time=0.2) / B
+        def trig(Q, planar=chain.dim == 2):
+            """The floor of two calls: each needs n sines and n cosines (of cumulated angles in 2D)."""
+            theta = np.cumsum(Q, axis=-1) if planar else Q
+            for _ in range(2):
+                np.cos(theta)
+                np.sin(theta)
+
+        t_single, t_ref = per_call([course_single, lambda q=q, ref=ref: ref(q)], repeats=args.repeats)
+        t_batch, t_ref_batch, t_trig = (
+            t / B
+            for t in per_call(
+                [course_batch, lambda Q=Q, ref=ref: ref(Q), lambda Q=Q: trig(Q)], repeats=args.repeats, min_time=0.01
+            )
+        )
         worst_single = max(worst_single, t_single / t_ref)
         worst_speedup = min(worst_speedup, t_single / t_batch)
         us = 1e6
         print(
             f"{label:<13} | {t_single * us:>14.2f} {t_ref * us:>9.2f} {t_single / t_ref:>6.2f} | "
-            f"{t_batch * us:>22.3f} {t_ref_batch * us:>9.3f} {t_batch / t_ref_batch:>6.2f} | "
+            f"{t_batch * us:>22.3f} {t_ref_batch * us:>9.3f} {t_batch / t_ref_batch:>6.2f} {t_trig * us:>8.3f} | "
             f"{t_single / t_batch:>13.0f}x"
         )
     print()
     print(f"worst single-call ratio course/ref: {worst_single:.2f} (aim <= 2)")
     print(f"smallest single/batched-per-config speedup: {worst_speedup:.0f}x (aim >= 20)")
+    print("sin+cos: the 2n sines and cosines per configuration that end_point + jacobian need at the least;")
+    print("the aim of 20x is out of reach wherever single / sin+cos < 20.")
 
 
 if __name__ == "__main__":

@@ -22,6 +22,7 @@ __version__ = "0.1.0"
 _LAZY = {
     # analytic
     "two_link": "analytic", "three_link": "analytic", "closest_solution": "analytic", "TwoLink": "analytic",
+    "ThreeLink": "analytic", "wrap_angle": "analytic",
     # linalg
     "svd": "linalg", "pinv": "linalg", "null_space_projector": "linalg",
     # solvers
@@ -33,6 +34,9 @@ _LAZY = {
     "intersect_sphere": "picking", "intersect_box": "picking", "intersect_capsule": "picking",
     "Node": "picking", "pick": "picking", "Hit": "picking", "select": "picking", "HitRecord": "picking",
     "chain_scene": "picking", "pick_2d": "picking", "drag_in_screen_plane": "picking",
+    "PickStats": "picking", "SelectMode": "picking", "Sphere": "picking", "Box": "picking", "Capsule": "picking",
+    "Segment2D": "picking", "intersect_segment_2d": "picking", "pick_brute_force": "picking",
+    "hit_link": "picking", "ray_from_axes3d": "picking", "pick_2d_on_axes": "picking",
     # plotting (matplotlib)
     "draw_chain": "plotting", "draw_target": "plotting", "draw_limits": "plotting",
     "draw_workspace": "plotting", "plot_convergence": "plotting", "animate": "plotting",

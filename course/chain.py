@@ -26,7 +26,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ._validate import as_finite, as_q, as_scalar
-from .transforms import skew, unit
+from .transforms import unit
 
 __all__ = ["Joint", "Chain", "planar_chain", "numerical_jacobian"]
 
@@ -165,7 +165,7 @@ class Chain:
         c = {"revolute": revolute, "lengths": np.array([j.length for j in joints])}
         if d == 2:
             sign = np.ones(n)
-            axis2 = np.zeros(n, dtype=complex)
+            ax, ay = np.zeros(n), np.zeros(n)  # in-plane axes of the prismatic joints (0 for revolute)
             for i, j in enumerate(joints):
                 a = np.array(j.axis)
                 if j.is_revolute:
@@ -179,9 +179,9 @@ class Chain:
                         raise ValueError(
                             f"joints[{i}]: a prismatic joint of a 2D chain needs an axis in the plane, got {j.axis}"
                         )
-                    axis2[i] = a[0] + 1j * a[1]
+                    ax[i], ay[i] = a[0], a[1]
             c["sign"] = np.where(revolute, sign, 0.0)
-            c["ax"], c["ay"] = axis2.real.copy(), axis2.imag.copy()  # prismatic axes (0 for revolute)
+            c["ax"], c["ay"] = ax, ay
             c["prismatic"] = (~revolute).astype(float)
             c["base_angle"] = float(np.arctan2(self.base[1, 0], self.base[0, 0]))
             c["bx"], c["by"] = float(self.base[0, 2]), float(self.base[1, 2])
@@ -193,8 +193,6 @@ class Chain:
             c["plain"] = c["all_revolute"] and bool(np.all(sign == 1.0))
         else:
             c["axes"] = axes
-            c["K"] = np.array([skew(a) for a in axes])
-            c["K2"] = np.einsum("nij,njk->nik", c["K"], c["K"])
         limits = np.array([j.limits for j in joints], dtype=float)
         limits.setflags(write=False)
         c["limits"] = limits
@@ -307,25 +305,68 @@ class Chain:
 
     def _spatial(self, q):
         """Rotations (…, n+1, 3, 3) and positions (…, n+1, 3) of every frame of a 3D chain."""
+        if q.ndim == 1:
+            return self._spatial_one(q)
         c = self._c
         batch = q.shape[:-1]
         R = np.empty(batch + (self.n + 1, 3, 3))
         p = np.empty(batch + (self.n + 1, 3))
         Rk = np.broadcast_to(self.base[:3, :3], batch + (3, 3))
         pk = np.broadcast_to(self.base[:3, 3], batch + (3,))
-        I3 = np.eye(3)
         for k, j in enumerate(self.joints):
             R[..., k, :, :] = Rk
             p[..., k, :] = pk
-            x = q[..., k, None, None]
             if j.is_revolute:
-                Rk = Rk @ (I3 + np.sin(x) * c["K"][k] + (1.0 - np.cos(x)) * c["K2"][k])
+                # Rodrigues, c I + s K + (1 - c) a a^T, written entry by entry (no (B, 3, 3) temporaries)
+                x = q[..., k]
+                sn, cs = np.sin(x), np.cos(x)
+                v = 1.0 - cs
+                ax, ay, az = j.axis
+                local = np.empty(batch + (3, 3))
+                local[..., 0, 0] = cs + ax * ax * v
+                local[..., 0, 1] = ax * ay * v - az * sn
+                local[..., 0, 2] = ax * az * v + ay * sn
+                local[..., 1, 0] = ay * ax * v + az * sn
+                local[..., 1, 1] = cs + ay * ay * v
+                local[..., 1, 2] = ay * az * v - ax * sn
+                local[..., 2, 0] = az * ax * v - ay * sn
+                local[..., 2, 1] = az * ay * v + ax * sn
+                local[..., 2, 2] = cs + az * az * v
+                Rk = Rk @ local
                 pk = pk + Rk[..., :, 0] * j.length
             else:
                 step = q[..., k, None] * c["axes"][k] + np.array([j.length, 0.0, 0.0])
                 pk = pk + np.einsum("...ij,...j->...i", Rk, step)
         R[..., self.n, :, :] = Rk
         p[..., self.n, :] = pk
+        return R, p
+
+    def _spatial_one(self, q):
+        """:meth:`_spatial` for one configuration: the same products, each joint's rotation
+        (Rodrigues: ``c I + s K + (1 - c) a a^T``) built from Python floats in one step."""
+        n = self.n
+        R = np.empty((n + 1, 3, 3))
+        p = np.empty((n + 1, 3))
+        Rk, pk = self.base[:3, :3], self.base[:3, 3]
+        for k, (j, x) in enumerate(zip(self.joints, q.tolist(), strict=True)):
+            R[k] = Rk
+            p[k] = pk
+            ax, ay, az = j.axis
+            if j.is_revolute:
+                s, c = math.sin(x), math.cos(x)
+                v = 1.0 - c
+                Rk = Rk @ np.array(
+                    [
+                        [c + ax * ax * v, ax * ay * v - az * s, ax * az * v + ay * s],
+                        [ay * ax * v + az * s, c + ay * ay * v, ay * az * v - ax * s],
+                        [az * ax * v - ay * s, az * ay * v + ax * s, c + az * az * v],
+                    ]
+                )
+                pk = pk + Rk[:, 0] * j.length
+            else:
+                pk = pk + Rk @ np.array([x * ax + j.length, x * ay, x * az])
+        R[n] = Rk
+        p[n] = pk
         return R, p
 
     def _end_spatial(self, R, p):
@@ -397,6 +438,13 @@ class Chain:
         q = self._q(q)
         if self.dim == 2:
             c = self._c
+            if c["all_revolute"] and not c["has_tip"]:
+                # sum_k l_k (cos theta_k, sin theta_k) as two matrix-vector products
+                theta = np.add.accumulate(q if c["plain"] else q * c["sign"], axis=-1)
+                if c["base_angle"] != 0.0:
+                    theta += c["base_angle"]
+                L = c["lengths"]
+                return _xy(_dot_last(np.cos(theta), L) + c["bx"], _dot_last(np.sin(theta, out=theta), L) + c["by"])
             _, _, _, sx, sy, tx, ty = self._planar_steps(q)
             ex = np.add.reduce(sx, axis=-1) + (c["bx"] + tx)
             ey = np.add.reduce(sy, axis=-1) + (c["by"] + ty)
@@ -544,6 +592,11 @@ class Chain:
         """``(point_on_link(q, i, s), jacobian_at(q, i, s))`` computed together."""
         i, s = self._check_link(i, s)
         return self._jacobian_columns(self._q(q), i, s)
+
+
+def _dot_last(A, v):
+    """``A @ v`` over the last axis; einsum's single-threaded loop for batches (no BLAS threads)."""
+    return A @ v if A.ndim == 1 else np.einsum("...n,n->...", A, v)
 
 
 def _xy(x, y) -> np.ndarray:

@@ -24,6 +24,15 @@ bar shown on a terminal (or with ``--progress``). Submissions are only ever read
 
 from __future__ import annotations
 
+import sys
+
+if __name__ == "__main__":
+    # nbformat imports jsonschema, which imports the optional rfc3987_syntax if installed: it
+    # compiles a grammar for 1-3 s at every start, in the grader and in each worker, for IRI
+    # formats that notebooks never use. Only the command line skips it; importing this module
+    # as a library changes nothing.
+    sys.modules.setdefault("rfc3987_syntax", None)
+
 import argparse
 import csv
 import io
@@ -32,7 +41,6 @@ import os
 import re
 import signal
 import subprocess
-import sys
 import tempfile
 import threading
 import time
@@ -271,7 +279,8 @@ def execute(nb, workdir: Path, *, cell_timeout: float, total_timeout: float, max
                         break
                     errors = [o for o in nb.cells[i].outputs if o.get("output_type") == "error"]
                     if errors:
-                        outcomes[i] = {"status": "error", "error": f"{errors[0].get('ename')}: {errors[0].get('evalue')}"}
+                        first = errors[0]
+                        outcomes[i] = {"status": "error", "error": f"{first.get('ename')}: {first.get('evalue')}"}
                     else:
                         outcomes[i] = {"status": "ok", "error": ""}
         except (CellTimeoutError, DeadKernelError, RuntimeError, OSError) as exc:
@@ -370,7 +379,8 @@ def grade_notebook(sub_path: Path, student: str, source_path: Path | None, sourc
                 if out is None:
                     status, why = "not run", "the check did not run"
                 elif out["status"] in ("timeout", "dead", "not run"):
-                    status, why = {"timeout": "timed out", "dead": "kernel died"}.get(out["status"], "not run"), out["error"]
+                    status = {"timeout": "timed out", "dead": "kernel died"}.get(out["status"], "not run")
+                    why = out["error"]
                 elif out["status"] == "error":
                     status, why = "check error", f"the check cell raised {out['error']}"
                 else:
@@ -438,8 +448,8 @@ def _failed_result(sub: Submission, reason: str, sources: dict) -> dict:
         res["exercise"] = ex
         qs = questions_of(sources[ex][1])
         res["max_total"] = sum(q["max_points"] for q in qs)
-        res["questions"] = [dict(q, points=0.0, status="grader error", feedback=f"[{q['grade_id']}] 0 points - {reason}")
-                            for q in qs]
+        res["questions"] = [dict(q, points=0.0, status="grader error",
+                                 feedback=f"[{q['grade_id']}] 0 points - {reason}") for q in qs]
     return res
 
 
@@ -453,7 +463,8 @@ def grade_one(sub: Submission, sources_dir: Path, sources: dict, *, cell_timeout
                "pid_file": str(tmp / "kernel.pid"), "result": str(tmp / "result.json")}
         (tmp / "job.json").write_text(json.dumps(job))
         cmd = [sys.executable, "-m", "course.grade", "--worker", str(tmp / "job.json")]
-        env = dict(os.environ, PYTHONPATH=os.pathsep.join([str(ROOT), os.environ.get("PYTHONPATH", "")]).rstrip(os.pathsep))
+        path = os.pathsep.join([str(ROOT), os.environ.get("PYTHONPATH", "")]).rstrip(os.pathsep)
+        env = dict(os.environ, PYTHONPATH=path)
         proc = subprocess.Popen(cmd, cwd=tmp, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, env=env,
                                 start_new_session=True)
         try:

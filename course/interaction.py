@@ -47,6 +47,9 @@ __all__ = ["Grab", "Readout", "DragController2D", "DragController3D"]
 LEFT = 1  # matplotlib's MouseButton.LEFT == 1
 #: The lecture's 2-degree clamp on a step, in radians.
 DEFAULT_MAX_STEP = float(np.deg2rad(2.0))
+#: Solver iterations per motion event for the Jacobian methods and for the sweeps (CCD, FABRIK).
+JACOBIAN_ITERATIONS = 25
+SWEEP_ITERATIONS = 5
 
 
 @dataclass(frozen=True)
@@ -109,7 +112,7 @@ class Readout:
 class _Controller:
     """State and solver calls shared by the 2D and 3D controllers (world coordinates)."""
 
-    def __init__(self, chain, q0=None, target=None, *, method="pinv", max_step=DEFAULT_MAX_STEP, iterations=25,
+    def __init__(self, chain, q0=None, target=None, *, method="pinv", max_step=DEFAULT_MAX_STEP, iterations=None,
                  settle_iterations=300, tol=1e-6, rcond=1e-3, limits=True, q_pref=None, weights=None,
                  pick_radius=None):
         from .solvers import METHODS
@@ -167,13 +170,24 @@ class _Controller:
 
     @property
     def iterations(self) -> int:
-        """Solver iterations per motion event."""
-        return self._iterations
+        """Solver iterations per motion event; None (the default) chooses per method.
+
+        One iteration of a sweep method (CCD, FABRIK) moves every joint once, so those get
+        :data:`SWEEP_ITERATIONS` per event and the Jacobian methods :data:`JACOBIAN_ITERATIONS`.
+        """
+        if self._iterations is not None:
+            return self._iterations
+        kind = getattr(self._methods[self.method], "kind", "jacobian")
+        return SWEEP_ITERATIONS if kind == "sweep" else JACOBIAN_ITERATIONS
 
     @iterations.setter
     def iterations(self, value):
-        if isinstance(value, bool) or int(value) != value or value < 1:
-            raise ValueError(f"iterations must be an integer >= 1, got {value!r}")
+        if value is None:
+            self._iterations = None
+            return
+        if isinstance(value, bool) or not isinstance(value, (int, np.integer, float)) or int(value) != value \
+                or value < 1:
+            raise ValueError(f"iterations must be an integer >= 1 or None, got {value!r}")
         self._iterations = int(value)
 
     @property
@@ -397,8 +411,9 @@ class DragController2D(_Controller):
         A key of :data:`course.solvers.METHODS`.
     max_step : float
         Largest joint change per solver iteration, radians.
-    iterations : int
-        Solver iterations per motion event; ``settle_iterations`` are run on release.
+    iterations : int, optional
+        Solver iterations per motion event (None: 25 for the Jacobian methods, 5 sweeps for
+        CCD and FABRIK); ``settle_iterations`` are run on release.
     tol, rcond, limits, q_pref, weights
         Passed to :func:`course.solvers.solve`.
     pick_radius : float, optional
@@ -504,9 +519,17 @@ class DragController2D(_Controller):
             self.drag(xy)
 
     def on_release(self, event) -> None:
-        """matplotlib ``button_release_event`` handler (anywhere, even outside the axes)."""
+        """matplotlib ``button_release_event`` handler (anywhere, even outside the axes).
+
+        The release's position counts as a last motion: browsers' throttled mousemoves
+        (ipympl keeps one per 33 ms) may have dropped the final one.
+        """
         if self.closed or self.grab is None or event.button != LEFT:
             return
+        xy = self._event_xy(event)
+        if xy is not None and self.goal is not None and np.all(np.isfinite(xy)) \
+                and not np.allclose(xy + self.grab.offset, self.goal, rtol=0.0, atol=1e-12):
+            self.drag(xy)
         self.release()
 
     def connect(self, canvas) -> list:
@@ -548,6 +571,7 @@ class DragController3D(_Controller):
         self.axes = axes
         self._camera = camera
         self._press_px = None
+        self._last_px = None
         self._press_camera = None
         self._anchor = None
 
@@ -585,6 +609,7 @@ class DragController3D(_Controller):
             return None
         self.grab = grab
         self._press_px = np.array([x, y], dtype=float)
+        self._last_px = (x, y)
         self._press_camera = self.camera()
         if grab.kind == "target":
             dt = np.linalg.norm(self.target - self.end_point)
@@ -606,12 +631,13 @@ class DragController3D(_Controller):
         if self.closed or self.grab is None or not (np.isfinite(x) and np.isfinite(y)):
             return
         goal = drag_in_screen_plane(self._anchor, self._press_px, [x, y], *self._press_camera)
+        self._last_px = (x, y)
         if np.all(np.isfinite(goal)):
             self.drag(goal)
 
     def release(self) -> None:
         super().release()
-        self._press_px = self._press_camera = self._anchor = None
+        self._press_px = self._press_camera = self._anchor = self._last_px = None
 
     # -- matplotlib event adapters --------------------------------------------------------------
     def on_press(self, event) -> None:
@@ -635,9 +661,12 @@ class DragController3D(_Controller):
             self.drag_px(event.x, event.y)
 
     def on_release(self, event) -> None:
-        """``button_release_event`` (anywhere)."""
+        """``button_release_event`` (anywhere); its position counts as a last motion."""
         if self.closed or self.grab is None or event.button != LEFT:
             return
+        if event.x is not None and event.y is not None and self._last_px is not None \
+                and (event.x, event.y) != tuple(self._last_px):
+            self.drag_px(event.x, event.y)
         self.release()
 
     connect = DragController2D.connect

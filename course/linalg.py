@@ -20,6 +20,8 @@ array([[0.33333333, 0.        , 0.        ],
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 from ._validate import as_finite, as_scalar
@@ -86,16 +88,19 @@ def svd(A, *, tol: float = 1e-15, max_sweeps: int = 60):
         rotated = False
         for j in range(n - 1):
             for k in range(j + 1, n):
-                alpha = W[:, j] @ W[:, j]
-                beta = W[:, k] @ W[:, k]
-                gamma = W[:, j] @ W[:, k]
-                if abs(gamma) <= tol * np.sqrt(alpha * beta) or gamma == 0.0:
+                alpha = float(W[:, j] @ W[:, j])
+                beta = float(W[:, k] @ W[:, k])
+                gamma = float(W[:, j] @ W[:, k])
+                if gamma == 0.0 or abs(gamma) <= tol * math.sqrt(alpha * beta):
                     continue
                 rotated = True
-                # the rotation angle that zeroes the off-diagonal entry of [[alpha, gamma], [gamma, beta]]
+                # the rotation (c, s) = (cos t, sin t) that zeroes the off-diagonal entry of the
+                # 2x2 Gram matrix [[alpha, gamma], [gamma, beta]] of the two columns:
+                # tan(2t) = 2 gamma / (beta - alpha),
+                # taking the smaller angle |t| <= pi/4 (Python floats: a huge zeta gives t = 0, not a warning)
                 zeta = (beta - alpha) / (2.0 * gamma)
-                t = np.sign(zeta) / (abs(zeta) + np.sqrt(1.0 + zeta * zeta)) if zeta != 0 else 1.0
-                c = 1.0 / np.sqrt(1.0 + t * t)
+                t = math.copysign(1.0, zeta) / (abs(zeta) + math.sqrt(1.0 + zeta * zeta))
+                c = 1.0 / math.sqrt(1.0 + t * t)
                 sn = c * t
                 wj, wk = W[:, j].copy(), W[:, k]
                 W[:, j] = c * wj - sn * wk

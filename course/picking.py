@@ -14,6 +14,10 @@ The lecture's second half in numpy, in its order:
    :class:`SelectMode` replays the lecture's code call by call, :func:`select` runs it on a
    :class:`Node` scene.
 4. Dragging parallel to the screen plane (:func:`drag_in_screen_plane`).
+5. The same on matplotlib figures: :func:`axes2d_camera` and :func:`axes3d_camera` give the
+   ``(modelview, projection, viewport)`` of 2D axes and of mplot3d axes as last drawn (display
+   pixels = window coordinates, ``event.x, event.y``), :func:`ray_from_axes3d` the ray under
+   the mouse, :func:`data_from_pixel` and :func:`pixels_to_data` the 2D conversions.
 
 The camera (``perspective``, ``ortho``, ``look_at``, ``project``, ``unproject``,
 ``pick_matrix``; column-vector convention, window y from the bottom) lives in
@@ -341,7 +345,7 @@ class Sphere(_Primitive):
         return self.center - self.radius, self.center + self.radius
 
     def world_bounds(self, W, sigma=None):
-        sigma = np.linalg.norm(W[:3, :3], 2) if sigma is None else sigma
+        sigma = _stretch_bound(W[:3, :3]) if sigma is None else sigma
         c = W[:3, :3] @ self.center + W[:3, 3]
         return c - self.radius * sigma, c + self.radius * sigma
 
@@ -395,7 +399,7 @@ class Capsule(_Primitive):
         return np.minimum(self.a, self.b) - self.radius, np.maximum(self.a, self.b) + self.radius
 
     def world_bounds(self, W, sigma=None):
-        sigma = np.linalg.norm(W[:3, :3], 2) if sigma is None else sigma
+        sigma = _stretch_bound(W[:3, :3]) if sigma is None else sigma
         a, b = W[:3, :3] @ self.a + W[:3, 3], W[:3, :3] @ self.b + W[:3, 3]
         return np.minimum(a, b) - self.radius * sigma, np.maximum(a, b) + self.radius * sigma
 
@@ -433,7 +437,7 @@ class Segment2D(_Primitive):
         return np.minimum(self.a, self.b) - pad, np.maximum(self.a, self.b) + pad
 
     def world_bounds(self, W, sigma=None):
-        sigma = np.linalg.norm(W[:3, :3], 2) if sigma is None else sigma
+        sigma = _stretch_bound(W[:3, :3]) if sigma is None else sigma
         a, b = W[:3, :3] @ self.a + W[:3, 3], W[:3, :3] @ self.b + W[:3, 3]
         return np.minimum(a, b) - self.tolerance * sigma, np.maximum(a, b) + self.tolerance * sigma
 
@@ -463,11 +467,20 @@ def _node_transform(T) -> np.ndarray:
         T = M
     if T.shape != (4, 4):
         raise ValueError(f"transform must be a (4, 4) (or 2D (3, 3)) homogeneous transform, got shape {T.shape}")
-    if not np.allclose(T[3], [0, 0, 0, 1]):
+    if np.abs(T[3] - [0.0, 0.0, 0.0, 1.0]).max() > 1e-12:
         raise ValueError(f"transform must be affine with last row [0, 0, 0, 1], got {T[3].tolist()}")
-    if np.linalg.cond(T[:3, :3]) > 1e12:
+    scale = np.abs(T[:3, :3]).max()
+    if scale == 0 or abs(np.linalg.det(T[:3, :3])) <= 1e-12 * scale**3:
         raise ValueError("transform must be invertible (its 3x3 block is singular)")
-    return T.copy()
+    T = T.copy()
+    T[3] = [0.0, 0.0, 0.0, 1.0]
+    return T
+
+
+def _stretch_bound(R):
+    """An upper bound on the largest singular value of R, exact to rounding for rotations (cheap: no SVD)."""
+    err = np.abs(R.T @ R - np.eye(3)).max()
+    return np.sqrt(1.0 + 3.0 * err) if err < 1e-6 else np.linalg.norm(R, 2)
 
 
 def _transformed_box(T, lo, hi):
@@ -635,7 +648,7 @@ class _Flat:
             worlds[i] = W
             inv[i] = node.inverse if p < 0 else node.inverse @ inv[p]  # world -> local
             if node.primitives:
-                sigma = np.linalg.norm(W[:3, :3], 2)
+                sigma = _stretch_bound(W[:3, :3])
                 boxes = [prim.world_bounds(W, sigma) for prim in node.primitives]
                 own[i] = _pad(np.min([b[0] for b in boxes], axis=0), np.max([b[1] for b in boxes], axis=0))
         sub = own.copy()
@@ -645,6 +658,8 @@ class _Flat:
             np.maximum(sub[p, 1], sub[i, 1], out=sub[p, 1])
         self.inv_R, self.inv_p = inv[:, :3, :3].copy(), inv[:, :3, 3].copy()
         self.own, self.sub = own, sub
+        self.own_T = (np.ascontiguousarray(own[:, 0].T), np.ascontiguousarray(own[:, 1].T))  # (3, N) rows
+        self.sub_T = (np.ascontiguousarray(sub[:, 0].T), np.ascontiguousarray(sub[:, 1].T))
         self.has_prims = np.array([bool(n.primitives) for n in nodes])
         self.has_children = size > 1
         self.has_sub = np.all(sub[:, 0] <= sub[:, 1], axis=1)
@@ -678,8 +693,23 @@ def _flat_of(root) -> _Flat:
     return root._flat
 
 
-def _misses(o, d, box):
-    return _first_t(*_box_interval(o, d, box[..., 0, :], box[..., 1, :])) == np.inf
+def _inverse_direction(d):
+    with np.errstate(divide="ignore"):
+        return 1.0 / d
+
+
+def _misses(o, inv_d, lo, hi):
+    """Slab test of one ray against boxes stored as (3, N) rows ``lo``, ``hi``: True where it misses.
+
+    ``inv_d = 1 / direction`` (inf for a zero component). A ray lying exactly on a slab boundary
+    gives NaN, which counts as a hit: culling stays conservative.
+    """
+    t1 = (lo - o[:, None]) * inv_d[:, None]
+    t2 = (hi - o[:, None]) * inv_d[:, None]
+    near, far = np.minimum(t1, t2), np.maximum(t1, t2)
+    t_near = np.maximum(np.maximum(near[0], near[1]), near[2])
+    t_far = np.minimum(np.minimum(far[0], far[1]), far[2])
+    return (t_far < t_near) | (t_far < 0)
 
 
 def pick(root, ray, *, use_bounds=True, stats=None):
@@ -716,16 +746,16 @@ def pick(root, ray, *, use_bounds=True, stats=None):
     flat = _flat_of(root)
     o, d = _ray_arrays(ray)
     if use_bounds:
-        missed = np.flatnonzero(_misses(o, d, flat.sub))  # one slab test per subtree box, all at once
-        mark = np.zeros(len(flat.nodes) + 1, dtype=int)
-        np.add.at(mark, missed + 1, 1)
-        np.add.at(mark, flat.end[missed], -1)
+        inv_d = _inverse_direction(d)
+        missed = np.flatnonzero(_misses(o, inv_d, *flat.sub_T))  # one slab test per subtree box, all at once
+        N = len(flat.nodes)
+        mark = np.bincount(missed + 1, minlength=N + 1) - np.bincount(flat.end[missed], minlength=N + 1)
         tested = flat.has_sub & (np.cumsum(mark)[:-1] == 0)  # no ancestor's box was missed
         entered = tested.copy()
         entered[missed] = False
         own = np.flatnonzero(entered & flat.has_prims & flat.has_children)
         ok = entered & flat.has_prims
-        ok[own] = ~_misses(o, d, flat.own[own])
+        ok[own] = ~_misses(o, inv_d, flat.own_T[0][:, own], flat.own_T[1][:, own])
         n_box = int(tested.sum()) + own.size
     else:
         ok, n_box = flat.has_prims, 0
@@ -767,6 +797,7 @@ def pick_descend(root, ray, *, use_bounds=True, stats=None):
     """
     flat = _flat_of(root)  # the nodes in drawing order, with their cached world bounding boxes
     o, d = _ray_arrays(ray)
+    inv_d = _inverse_direction(d)
     best, n_box, n_prim = None, 0, 0
     stack = [(0, o, d)]  # node index, the ray in the node's PARENT coordinates
     while stack:
@@ -776,14 +807,14 @@ def pick_descend(root, ray, *, use_bounds=True, stats=None):
             if not flat.has_sub[i]:
                 continue  # nothing to hit below
             n_box += 1
-            if _misses(o, d, flat.sub[i]):
+            if _misses(o, inv_d, flat.sub_T[0][:, i : i + 1], flat.sub_T[1][:, i : i + 1])[0]:
                 continue  # the ray misses the box: skip the whole subtree
         o_loc = node.inverse[:3, :3] @ o_up + node.inverse[:3, 3]  # the ray in local coordinates
         d_loc = node.inverse[:3, :3] @ d_up
         test_primitives = bool(node.primitives)
         if use_bounds and node.primitives and node.children:
             n_box += 1
-            test_primitives = not _misses(o, d, flat.own[i])
+            test_primitives = not _misses(o, inv_d, flat.own_T[0][:, i : i + 1], flat.own_T[1][:, i : i + 1])[0]
         if test_primitives:
             for k, prim in enumerate(node.primitives):
                 n_prim += 1
@@ -1075,12 +1106,9 @@ def axes3d_camera(ax):
         pad = 0.5 * (hi - lo) + 1e-9
         lo, hi = lo - pad, hi + pad
         G[2] = (2.0 * Mm[2] - (hi + lo) * Mm[3]) / (hi - lo)
-    else:  # perspective: w is the distance in front of the eye along the view axis
-        if np.any(w <= 0):
-            Mm, w = -Mm, -w  # same projection, w positive in front
-        n = 0.5 * w.min() if w.min() > 0 else 1e-3 * w.max()
-        f = 2.0 * w.max()
-        G = Mm.copy()
+    else:  # perspective: w = -z_eye, the distance in front of the eye along the view axis
+        n = 0.5 * w.min() if w.min() > 0 else 1e-3 * abs(w).max()  # the eye may sit inside a zoomed-in box
+        f = 2.0 * abs(w).max()
         G[2] = (f + n) / (f - n) * Mm[3] - 2.0 * f * n / (f - n) * np.array([0.0, 0.0, 0.0, 1.0])
     A2 = np.asarray(ax.transData.get_affine().get_matrix())
     return np.eye(4), _pixels_to_ndc(A2, vp) @ G, vp

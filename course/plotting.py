@@ -381,3 +381,115 @@ def update_manipulability(ellipse, chain, q, *, scale: float = 0.3):
     ellipse.set_height(2 * scale * (s[1] if s.size > 1 else 0.0))
     ellipse.set_angle(float(np.degrees(np.arctan2(U[1, 0], U[0, 0]))))
     return ellipse
+
+
+# -- scenes of course.picking (chapter 10-selection, 11-dragging): outlines on 3D axes or as the camera sees them ----
+SCENE_COLOR = "#555555"
+
+
+def primitive_outline(primitive, *, segments: int = 24) -> list:
+    """Polylines ``(k, 3)`` outlining a picking primitive in its node's coordinates.
+
+    A sphere gives three great circles, a box its 12 edges, a capsule its axis, the circles at both
+    ends and four lines along its side, a planar segment itself.
+
+    >>> from course.picking import Box, Sphere
+    >>> len(primitive_outline(Box([0, 0, 0], [1, 1, 1]))), primitive_outline(Sphere([0, 0, 0], 1))[0].shape
+    (12, (25, 3))
+    """
+    th = np.linspace(0.0, 2.0 * np.pi, int(segments) + 1)
+    c, s = np.cos(th)[:, None], np.sin(th)[:, None]
+    kind = getattr(primitive, "kind", "")
+    if kind == "sphere":
+        e = np.eye(3) * primitive.radius
+        return [primitive.center + c * e[i] + s * e[j] for i, j in ((0, 1), (1, 2), (0, 2))]
+    if kind == "box":
+        lo, hi = primitive.lo, primitive.hi
+        corners = np.array(np.meshgrid(*zip(lo, hi, strict=True), indexing="ij")).reshape(3, -1).T
+        return [corners[[a, b]] for a in range(8) for b in range(a + 1, 8) if bin(a ^ b).count("1") == 1]
+    if kind == "capsule":
+        a, b, r = primitive.a, primitive.b, primitive.radius
+        w = b - a
+        w = w / np.linalg.norm(w) if np.linalg.norm(w) > 0 else np.array([0.0, 0.0, 1.0])
+        u = np.cross(w, [1.0, 0.0, 0.0] if abs(w[0]) < 0.9 else [0.0, 1.0, 0.0])
+        u /= np.linalg.norm(u)
+        v = np.cross(w, u)
+        lines = [np.array([a, b])] + [p + r * (c * u + s * v) for p in (a, b)]
+        return lines + [np.array([a, b]) + r * d for d in (u, -u, v, -v)]
+    if kind == "segment2d":
+        return [np.array([primitive.a, primitive.b])]
+    raise TypeError(f"primitive must be a Sphere, Box, Capsule or Segment2D, got {type(primitive).__name__}")
+
+
+def _box_edges(lo, hi):
+    from types import SimpleNamespace
+
+    return primitive_outline(SimpleNamespace(kind="box", lo=np.asarray(lo), hi=np.asarray(hi)))
+
+
+def draw_scene(ax, root, *, camera=None, highlight=(), bounds: int | None = None, color: str = SCENE_COLOR,
+               highlight_color: str = TARGET_COLOR, linewidth: float = 1.0) -> list:
+    """Draw a :class:`course.picking.Node` scene as outlines, in world coordinates or as a camera sees it.
+
+    Parameters
+    ----------
+    ax : matplotlib axes
+        ``projection="3d"`` axes to draw the world; 2D axes with ``camera``.
+    root : Node
+    camera : (modelview, projection, viewport), optional
+        Draw what this camera sees, in window pixels (y from the bottom), with
+        :func:`course.camera.project`; every drawn point must lie in front of the eye.
+    highlight : tuple or sequence of tuples
+        Paths of node names (as ``Hit.path``); those nodes and everything below them are
+        drawn in ``highlight_color``, thicker.
+    bounds : int, optional
+        Also draw, dashed, the bounding box of every node at this depth (1: the root's children)
+        as :func:`course.picking.pick` tests it (``node.bounds``, in the parent's coordinates, placed in the world).
+
+    Returns
+    -------
+    list of Line2D
+    """
+    from .camera import project
+
+    if highlight and not isinstance(highlight[0], tuple):
+        highlight = (tuple(highlight),)
+    paths = [tuple(h) for h in highlight]
+    if camera is not None:
+        M, P, vp = camera
+
+        def place(points):
+            return project(points, M, P, vp)[:, :2]
+    else:
+
+        def place(points):
+            return points
+
+    def plot(points, **style):
+        X = place(points)
+        return ax.plot(*[X[:, k] for k in range(X.shape[1])], **style)[0]
+
+    artists = []
+    for path, W, node in root.walk():
+        on = any(path[: len(h)] == h for h in paths)
+        style = dict(color=highlight_color if on else color, lw=2.0 * linewidth if on else linewidth)
+        for prim in node.primitives:
+            for line in primitive_outline(prim):
+                artists.append(plot(line @ W[:3, :3].T + W[:3, 3], **style))
+        if bounds is not None and len(path) == bounds + 1 and node.bounds is not None:
+            Wp = W @ np.linalg.inv(node.transform)  # node.bounds is in its parent's coordinates
+            for edge in _box_edges(*node.bounds):
+                artists.append(plot(edge @ Wp[:3, :3].T + Wp[:3, 3], color="#9467bd", lw=0.8, ls="--"))
+    if camera is not None:
+        x0, y0, w, h = (float(v) for v in vp)
+        ax.set_xlim(x0, x0 + w)
+        ax.set_ylim(y0, y0 + h)
+        ax.set_aspect("equal", adjustable="box")
+        ax.set_xlabel("xwin (pixels)")
+        ax.set_ylabel("ywin (pixels)")
+    else:
+        ax.set_xlabel("x")
+        ax.set_ylabel("y")
+        if hasattr(ax, "set_zlabel"):
+            ax.set_zlabel("z")
+    return artists

@@ -22,17 +22,22 @@ What the loop adds to the lecture, each documented where it is done:
   produces is within the limits (a final ``clip`` removes rounding).
 * **Monotone error** (no oscillation): a step that increases ``|E|`` is halved (at most
   ``max_halvings`` times); if even that fails, the solver has stalled.
+* **No oscillation**: a step that reverses the previous one (cosine < -1/2) halves the
+  step cap of that target, a trust region: the linear model overshot; other steps let the
+  cap grow back (doubling) to ``max_step``.
 * **Stalls and singular starts**: a step that is (numerically) zero while ``|E| >= tol``,
   a failed halving, or less than ``progress_rtol`` relative progress over ``patience``
   iterations is a *stall*. The stretched arm with the target inside reach along it is
   such a pose: ``E`` is orthogonal to the range of ``J``, so ``J+ E = J^T E = 0`` exactly.
-  On a stall the free joints are perturbed by a seeded random amount (uniform in
-  ``[-perturbation, perturbation]``, kept inside the limits), recorded in the history as
-  an ordinary step, and the solve goes on; at most ``max_perturbations`` times. A stall
-  again with no improvement since the last perturbation ends the solve: with reason
-  ``"unreachable"`` if the pose is a minimum of ``|E|`` (the gradient ``J^T E``, restricted
-  to the motions the limits allow, is below ``unreachable_rtol * |J| |E|``), otherwise
-  ``"stalled"``. The best pose seen is returned.
+  On a stall the loop *probes* the neighbourhood: the ``4n`` poses ``q +- delta e_i``
+  (``delta`` = ``perturbation`` and ``perturbation / 10``, kept inside the limits). If one
+  is better, the solve moves there (recorded in the history as an ordinary step) and goes
+  on, at most ``max_perturbations`` times; this is deterministic (no random numbers) and
+  keeps the error monotone. If no probe is better, the pose is a minimum of ``|E|``: the
+  reason is ``"unreachable"`` when the gradient ``J^T E``, restricted to the motions the
+  limits allow, is also below ``unreachable_rtol * |J| |E|`` (out of reach, of the chain
+  or of its limits, from this start), ``"stalled"`` otherwise (or when the probes are
+  used up). The best pose seen is returned.
 
 Reasons (:data:`REASONS`): ``"converged"`` (``|E| < tol``), ``"max_iter"``,
 ``"unreachable"``, ``"stalled"``.
@@ -49,6 +54,7 @@ True
 
 from __future__ import annotations
 
+import cmath
 import math
 from dataclasses import dataclass
 
@@ -335,7 +341,9 @@ DLS_MIN_DAMPING = 1e-3
 
 def dls_step(J, E, *, rcond: float = 1e-3, want_sv: bool = False, damping: float = DLS_DAMPING,
              min_damping: float = DLS_MIN_DAMPING):
-    """Damped least squares (Levenberg-Marquardt): L = J^T (J J^T + lambda^2 I)^-1 E, lambda^2 = damping |E|^2 + min_damping^2.
+    """Damped least squares (Levenberg-Marquardt): L = J^T (J J^T + lambda^2 I)^-1 E.
+
+    Damping rule: ``lambda^2 = damping |E|^2 + min_damping^2``.
 
     The damping rule (Sugihara 2011, "solvability-unconcerned" IK) is large far from the
     target or when it is out of reach (|E| large), which keeps the steps bounded near
@@ -380,8 +388,39 @@ def dls_step(J, E, *, rcond: float = 1e-3, want_sv: bool = False, damping: float
     return _Jt_y(J, y), s
 
 
+def _sdls2(J, E, gamma_max, want_sv):
+    """:func:`sdls_step` for one 2 x n Jacobian and one effector, with the closed-form 2x2 eigen-decomposition."""
+    J0, J1 = J[0], J[1]
+    a, b, c = float(J0 @ J0), float(J0 @ J1), float(J1 @ J1)
+    half, r = 0.5 * (a + c), math.hypot(0.5 * (a - c), b)
+    l1, l2 = half + r, max(half - r, 0.0)
+    x1, y1, x2, y2 = l1 - c, b, b, l1 - a
+    x, y = (x1, y1) if abs(x1) + abs(y1) >= abs(x2) + abs(y2) else (x2, y2)
+    nrm = math.hypot(x, y)
+    x, y = (1.0, 0.0) if nrm == 0.0 else (x / nrm, y / nrm)
+    e0, e1 = float(E[0]), float(E[1])
+    rho = np.sqrt(J0 * J0 + J1 * J1)  # |J_j|, the end-point motion per unit of joint j
+    s1, s2 = math.sqrt(max(l1, 0.0)), math.sqrt(l2)
+    L = np.zeros(J.shape[1])
+    for (ux, uy), si in (((x, y), s1), ((-y, x), s2)):
+        if si <= 1e-12 * s1 or si == 0.0:
+            continue
+        v = (ux * J0 + uy * J1) / si  # v_i = J^T u_i / s_i
+        M = float(np.abs(v) @ rho) / si
+        gamma = gamma_max * min(1.0, 1.0 / M) if M > 0 else gamma_max  # N_i = |u_i| = 1
+        phi = ((ux * e0 + uy * e1) / si) * v
+        mx = float(np.abs(phi).max())
+        if mx > gamma:
+            phi *= gamma / mx
+        L += phi
+    mx = float(np.abs(L).max())
+    if mx > gamma_max:
+        L *= gamma_max / mx
+    return L, (np.array([s1, s2]) if want_sv else None)
+
+
 def sdls_step(J, E, *, rcond: float = 1e-3, want_sv: bool = False, gamma_max: float = np.pi / 4, blocks=None):
-    """Selectively damped least squares (Buss & Kim 2005): each singular direction damped by how far it moves the joints.
+    """Selectively damped least squares (Buss & Kim 2005): each singular direction damped by the joint motion it needs.
 
     For each singular triple ``(s_i, u_i, v_i)`` of ``J``: ``alpha_i = u_i . E``;
     ``N_i = sum_l |u_i restricted to effector l|`` and ``M_i = (1/s_i) sum_l sum_j |v_ji| |J_lj|``
@@ -400,6 +439,8 @@ def sdls_step(J, E, *, rcond: float = 1e-3, want_sv: bool = False, gamma_max: fl
     """
     J = np.asarray(J, dtype=float)
     E = np.asarray(E, dtype=float)
+    if J.ndim == 2 and J.shape[0] == 2 and (blocks is None or len(blocks) == 1):
+        return _sdls2(J, E, gamma_max, want_sv)
     U, s, Vt = np.linalg.svd(J, full_matrices=False)
     m = J.shape[-2]
     if blocks is None:
@@ -468,6 +509,8 @@ class _Problem:
         if orientation is not None and d == 2:
             self._Jw = orientation_weight * chain.angular_jacobian(np.zeros(chain.n))  # (1, n), constant in 2D
         self.has_limits = bool(np.any(np.isfinite(lim)))
+        self.all_revolute = all(j.is_revolute for j in chain.joints)
+        self.sign = [float(np.sign(j.axis[2])) for j in chain.joints]  # 2D: +1 about +z, -1 about -z
 
     def point_and_jacobian(self, Q):
         if self.link is None:
@@ -489,13 +532,13 @@ class _Problem:
         E = T - p
         if self.orientation is None:
             return E, J
-        O = self.orientation if rows is None else self.orientation[rows]
+        goal = self.orientation if rows is None else self.orientation[rows]
         if self.dim == 2:
-            Er = self.ow * _wrap(O - self.chain.end_angle(Q))
+            Er = self.ow * _wrap(goal - self.chain.end_angle(Q))
             Jr = np.broadcast_to(self._Jw, (len(Q), 1, self.n))
             return np.concatenate([E, Er[:, None]], axis=1), np.concatenate([J, Jr], axis=1)
         R = self.chain.frames(Q)[:, -1, :3, :3]
-        Er = self.ow * _rotation_vector(O @ np.swapaxes(R, -1, -2))
+        Er = self.ow * _rotation_vector(goal @ np.swapaxes(R, -1, -2))
         Jr = self.ow * self.chain.angular_jacobian(Q)
         return np.concatenate([E, Er], axis=1), np.concatenate([J, Jr], axis=1)
 
@@ -506,6 +549,38 @@ class _Problem:
 def _rotate_about(v, w, c, s):
     """Rotate vectors v (..., 3) about unit axes w (..., 3) by angles with cos c, sin s (Rodrigues)."""
     return v * c[..., None] + np.cross(w, v) * s[..., None] + w * np.sum(w * v, -1, keepdims=True) * (1 - c)[..., None]
+
+
+def _ccd_planar_one(problem, q, t, last, max_step, limits):
+    """:func:`ccd_sweep` for one planar revolute chain, on Python complex numbers (the hot path)."""
+    chain = problem.chain
+    if problem.link is None:
+        xy = chain.joint_positions(q)  # (n+1, 2), the last one the end point
+        e = complex(xy[-1, 0], xy[-1, 1])
+    else:
+        xy = chain.joint_positions(q)
+        pt = chain.point_on_link(q, last, problem.link[1])
+        e = complex(pt[0], pt[1])
+    pos = (xy[:, 0] + 1j * xy[:, 1]).tolist()
+    tc = complex(t[0], t[1])
+    sign = problem.sign
+    lo, hi = problem.lo, problem.hi
+    L = [0.0] * len(q)
+    for i in range(last, -1, -1):
+        p = pos[i]
+        a = e - p
+        b = tc - p
+        delta = sign[i] * cmath.phase(b * a.conjugate()) if a != 0 and b != 0 else 0.0
+        if delta > max_step:
+            delta = max_step
+        elif delta < -max_step:
+            delta = -max_step
+        if limits:
+            qi = float(q[i])
+            delta = min(max(qi + delta, lo[i]), hi[i]) - qi
+        L[i] = delta
+        e = p + a * cmath.exp(1j * sign[i] * delta)
+    return np.array(L)
 
 
 def ccd_sweep(problem, Q, rows, *, max_step, limits):
@@ -524,6 +599,8 @@ def ccd_sweep(problem, Q, rows, *, max_step, limits):
     n = problem.n
     last = n - 1 if problem.link is None else problem.link[0]
     T = problem.target if rows is None else problem.target[rows]
+    if problem.dim == 2 and len(Q) == 1 and problem.all_revolute:
+        return _ccd_planar_one(problem, Q[0], T[0], last, max_step, limits)[None]
     F = chain.frames(Q)  # (b, n+1, d+1, d+1), frame of each joint before its motion
     d = problem.dim
     if problem.link is None:
@@ -581,7 +658,7 @@ def ccd_sweep(problem, Q, rows, *, max_step, limits):
 
 
 def fabrik_sweep(problem, Q, rows, *, max_step, limits):
-    """FABRIK (Aristidou & Lasenby 2011): one forward and one backward reaching pass on the joint positions, then angles.
+    """FABRIK (Aristidou & Lasenby 2011): a forward and a backward reaching pass on the joint positions, then angles.
 
     Forward: put the end on the target and walk back to the base, placing each joint on
     the line to its old position at its link's distance; backward: put the base back and
@@ -698,7 +775,6 @@ class _Settings:
     weights: np.ndarray | None  # (n,)
     options: dict
     record: bool
-    seed: int
     perturbation: float
     max_perturbations: int
     patience: int
@@ -721,7 +797,10 @@ def _clamp(L, max_step):
 
 
 def _propose(method, problem, cfg, Q, E, J, rows, want_sv, cap):
-    """The step L of every row, clamped and honouring the limits; (L, locked mask, singular values)."""
+    """The step L of every row, clamped and honouring the limits.
+
+    Returns ``(L, locked mask or None, singular values or None, L without the preference term or None)``.
+    """
     has_limits = cfg.limits and problem.has_limits
     if method.kind == "sweep":
         L = method.step(problem, Q, rows, max_step=cfg.max_step, limits=has_limits)
@@ -731,7 +810,7 @@ def _propose(method, problem, cfg, Q, E, J, rows, want_sv, cap):
         if has_limits:
             qn = Q + L
             locked = (qn <= problem.lo) | (qn >= problem.hi)
-        return L, locked, None
+        return L, locked, None, None
     n = problem.n
     step = method.step
     opts = cfg.options
@@ -744,9 +823,11 @@ def _propose(method, problem, cfg, Q, E, J, rows, want_sv, cap):
     Ef = E
     Jf = J
     s = None
+    L_task = None
     for _ in range(n + 1):
         L, s = step(Jf, Ef, rcond=cfg.rcond, want_sv=want_sv, **opts)
         if C is not None:
+            L_task = L if free is None else np.where(free, L, Lfix)
             Cf = C if free is None else np.where(free, C, 0.0)
             # lecture: L = J+ E + (J+ J - I) C, the change C projected on the null space of J
             L = L + _pinv_apply(Jf, _J_x(Jf, Cf), cfg.rcond)[0] - Cf
@@ -773,7 +854,7 @@ def _propose(method, problem, cfg, Q, E, J, rows, want_sv, cap):
         Jf = J * free[:, None, :]
         Ef = E - _J_x(J, Lfix)
     locked = None if free is None else ~free
-    return L, locked, s
+    return L, locked, s, (None if L_task is None else _clamp(L_task, cap))
 
 
 def _projected_gradient_small(problem, cfg, Q, E, J, err):
@@ -784,6 +865,26 @@ def _projected_gradient_small(problem, cfg, Q, E, J, err):
         g = np.where(blocked, 0.0, g)
     scale = np.linalg.norm(J, axis=(-2, -1)) * err
     return np.linalg.norm(g, axis=-1) <= cfg.unreachable_rtol * scale + 1e-300
+
+
+def _probe(problem, cfg, q, err, rows):
+    """Look around stalled poses: ``q +- delta e_i`` for every joint and ``delta`` in (perturbation, perturbation/10).
+
+    ``q (k, n)`` with errors ``err (k,)`` for target rows ``rows (k,)``. Returns the best
+    probe of each row ``(q, E, J, err)`` and whether it is better than the row's pose.
+    """
+    k, n = q.shape
+    d = cfg.perturbation
+    moves = np.concatenate([np.eye(n) * d, -np.eye(n) * d, np.eye(n) * (0.1 * d), -np.eye(n) * (0.1 * d)])
+    P = (q[:, None, :] + moves[None]).reshape(-1, n)  # (k * 4n, n)
+    if cfg.limits and problem.has_limits:
+        P = np.clip(P, problem.lo, problem.hi)
+    Ep, Jp = problem.evaluate(P, np.repeat(rows, len(moves)))
+    ep = np.sqrt(np.sum(Ep * Ep, axis=1)).reshape(k, len(moves))
+    best = np.argmin(ep, axis=1)
+    pick = np.arange(k) * len(moves) + best
+    be = ep[np.arange(k), best]
+    return P[pick], Ep[pick], Jp[pick], be, be < err * (1.0 - 1e-12)
 
 
 def _run_one(method, problem, q0, cfg):
@@ -812,23 +913,36 @@ def _run_one(method, problem, q0, cfg):
         return q, err, 0, _CONVERGED, history
     best_q, best_err = q, err
     win_err, win_k = err, 0
-    n_perturb, err_at_perturb = 0, math.inf
+    n_perturb = 0
     cap = max_step
     L_prev = None
-    rng = None
+    norm2_prev = 0.0
     reason = _MAX_ITER
     iterations = 0
     for k in range(cfg.max_iter):
         locked = None
+        L_task = None
         if simple:
             L, s = step(J, E, rcond=rcond, want_sv=want_sv, **opts)
             mx = float(np.abs(L).max())
             if clamps and mx > cap:  # the lecture's 'if (max(L) > 2) L = 2 L / max(L)'
                 L = L * (cap / mx)
                 mx = cap
+        elif not jacobian:  # a sweep honours the limits itself
+            L = step(problem, q[None], None, max_step=max_step, limits=has_limits)[0]
+            s = None
+            mx = float(np.abs(L).max())
+            if clamps and mx > cap:
+                L = L * (cap / mx)
+                mx = cap
+            if has_limits and history is not None:
+                qn = q + L
+                locked = (qn <= lo) | (qn >= hi)
         else:
-            L, lk, s = _propose(method, problem, cfg, q[None], E[None], J[None], None, want_sv, np.array([cap]))
+            L, lk, s, L_task = _propose(method, problem, cfg, q[None], E[None], J[None], None, want_sv,
+                                        np.array([cap]))
             L = L[0]
+            L_task = None if L_task is None else L_task[0]
             locked = None if lk is None else lk[0]
             s = None if s is None else s[0]
             mx = float(np.abs(L).max())
@@ -856,32 +970,26 @@ def _run_one(method, problem, q0, cfg):
                 if h == cfg.max_halvings:
                     worse = True
                     break
-                L = L * 0.5
+                # the preference term (second order in |E|) goes first, then the step is halved
+                L, L_task = (L_task, None) if L_task is not None else (L * 0.5, None)
                 qn = q + L
                 if has_limits:
                     qn = np.clip(qn, lo, hi)
                 En, Jn = evaluate(qn)
                 errn = math.sqrt(float(En @ En))
                 h += 1
-        if tiny or worse or slow:
-            small = bool(_projected_gradient_small(problem, cfg, q[None], E[None], J[None], np.array([err]))[0])
-            improved = err < err_at_perturb * (1.0 - 1e-6)
-            if (tiny or small) and improved and n_perturb < cfg.max_perturbations:
-                if rng is None:
-                    rng = np.random.default_rng(cfg.seed)
-                qn = q + rng.uniform(-cfg.perturbation, cfg.perturbation, size=n)
-                if has_limits:
-                    qn = np.clip(qn, lo, hi)
-                En, Jn = evaluate(qn)
-                errn = math.sqrt(float(En @ En))
+        if tiny or worse or slow:  # a stall: probe the neighbourhood (see the module docstring)
+            qb, Eb, Jb, eb, better = _probe(problem, cfg, q[None], np.array([err]), np.zeros(1, dtype=int))
+            if better[0] and n_perturb < cfg.max_perturbations:
+                qn, En, Jn, errn = qb[0], Eb[0], Jb[0], float(eb[0])
                 L = qn - q
                 locked = None
                 n_perturb += 1
-                err_at_perturb = err
                 win_k, win_err = k + 1, errn
                 cap = max_step
             else:
-                reason = _UNREACHABLE if small else _STALLED
+                small = _projected_gradient_small(problem, cfg, q[None], E[None], J[None], np.array([err]))[0]
+                reason = _UNREACHABLE if (small and not better[0]) else _STALLED
                 break
         q, E, J, err = qn, En, Jn, errn
         L_prev = L
@@ -907,7 +1015,6 @@ def _run(method, problem, Q0, cfg):
     B, n = Q0.shape
     lo, hi = problem.lo, problem.hi
     has_limits = cfg.limits and problem.has_limits
-    rng = np.random.default_rng(cfg.seed)
     Q = Q0.copy()
     E, J = problem.evaluate(Q)
     err = np.sqrt(np.sum(E * E, axis=1))
@@ -918,7 +1025,6 @@ def _run(method, problem, Q0, cfg):
     win_err = err.copy()  # error at the start of the progress window
     win_k = np.zeros(B, dtype=int)
     n_perturb = np.zeros(B, dtype=int)
-    err_at_perturb = np.full(B, np.inf)
     cap = np.full(B, cfg.max_step)  # per-row step cap (trust region), at most max_step
     L_prev = np.zeros((B, n))
     history = None
@@ -941,7 +1047,7 @@ def _run(method, problem, Q0, cfg):
         jj = J if whole else J[act]
         er = err if whole else err[act]
         cp = cap if whole else cap[act]
-        L, locked, s = _propose(method, problem, cfg, q, e, jj, rows, want_sv, cp)
+        L, locked, s, L_task = _propose(method, problem, cfg, q, e, jj, rows, want_sv, cp)
         # ---- no oscillation: a step that reverses the previous one halves the row's step cap (a trust
         # region: the linear model overshot); steps that do not reverse let the cap grow back to max_step
         Lp = L_prev if whole else L_prev[act]
@@ -963,10 +1069,15 @@ def _run(method, problem, Q0, cfg):
         En, Jn = problem.evaluate(qn, rows)
         errn = np.sqrt(np.sum(En * En, axis=1))
         worse = (errn > er) & ~tiny
+        dropped = np.zeros(len(L), dtype=bool)
         h = 0
         while h < cfg.max_halvings and worse.any():
             w = np.flatnonzero(worse)
-            L[w] *= 0.5
+            if L_task is not None:  # the preference term goes first, then the step is halved
+                L[w] = np.where(dropped[w, None], 0.5 * L[w], L_task[w])
+                dropped[w] = True
+            else:
+                L[w] *= 0.5
             qw = q[w] + L[w]
             if has_limits:
                 qw = np.clip(qw, lo, hi)
@@ -976,32 +1087,24 @@ def _run(method, problem, Q0, cfg):
             worse[w] = errn[w] > er[w]
             h += 1
         stall = tiny | worse | slow
-        if stall.any():
+        if stall.any():  # probe the neighbourhood of the stalled rows (see the module docstring)
             st = np.flatnonzero(stall)
-            small = _projected_gradient_small(problem, cfg, q[st], e[st], jj[st], er[st])
-            # perturb only at a stationary pose (zero step or zero gradient) that improved on the last one
-            improved = er[st] < err_at_perturb[act[st]] * (1.0 - 1e-6)
-            can = (tiny[st] | small) & improved & (n_perturb[act[st]] < cfg.max_perturbations)
-            pr = st[can]  # perturb these
+            qb, Eb, Jb, eb, better = _probe(problem, cfg, q[st], er[st], act[st])
+            can = better & (n_perturb[act[st]] < cfg.max_perturbations)
+            pr = st[can]  # move these to their best probe
             if pr.size:
                 ab = act[pr]
-                P = rng.uniform(-cfg.perturbation, cfg.perturbation, size=(pr.size, n))
-                qp = q[pr] + P
-                if has_limits:
-                    qp = np.clip(qp, lo, hi)
-                Ep, Jp = problem.evaluate(qp, ab)
-                qn[pr], En[pr], Jn[pr] = qp, Ep, Jp
-                errn[pr] = np.sqrt(np.sum(Ep * Ep, axis=1))
-                L[pr] = qp - q[pr]
+                qn[pr], En[pr], Jn[pr], errn[pr] = qb[can], Eb[can], Jb[can], eb[can]
+                L[pr] = qn[pr] - q[pr]
                 n_perturb[ab] += 1
-                err_at_perturb[ab] = er[pr]
                 win_k[ab] = k + 1
                 win_err[ab] = errn[pr]
                 cp[pr] = cfg.max_step  # a fresh start: the full step cap again
             fin = st[~can]  # give up on these: keep their pose, do not apply the failed step
             if fin.size:
                 ab = act[fin]
-                reason[ab] = np.where(small[~can], _UNREACHABLE, _STALLED)
+                small = _projected_gradient_small(problem, cfg, q[fin], e[fin], jj[fin], er[fin])
+                reason[ab] = np.where(small & ~better[~can], _UNREACHABLE, _STALLED)
                 qn[fin], En[fin], Jn[fin], errn[fin] = q[fin], e[fin], jj[fin], er[fin]
                 L[fin] = 0.0
                 iters[ab] -= 1  # the failed step is not taken (counted back below)
@@ -1062,7 +1165,7 @@ def _check_int(value, name, minimum=0):
 
 
 def _prepare(chain, method, *, tol, max_iter, max_step, rcond, limits, q_pref, weights, link, orientation,
-             orientation_weight, record, seed, perturbation, max_perturbations, patience, progress_rtol,
+             orientation_weight, record, perturbation, max_perturbations, patience, progress_rtol,
              max_halvings, unreachable_rtol, options, B, batch):
     if not isinstance(chain, Chain):
         raise TypeError(f"chain must be a course.Chain, got {type(chain).__name__}")
@@ -1137,7 +1240,6 @@ def _prepare(chain, method, *, tol, max_iter, max_step, rcond, limits, q_pref, w
     cfg = _Settings(
         tol=tol, max_iter=max_iter, max_step=max_step, rcond=rcond, limits=bool(limits), q_pref=q_pref,
         weights=weights, options=dict(options), record=record,
-        seed=seed if seed is d["seed"] else _check_int(seed, "seed"),
         perturbation=perturbation if perturbation is d["perturbation"]
         else as_scalar(perturbation, "perturbation", positive=True),
         max_perturbations=max_perturbations if max_perturbations is d["max_perturbations"]
@@ -1159,14 +1261,14 @@ def _make_problem(chain, target, link, orientation, ow):
 
 #: loop options shared by solve and solve_many (keyword-only, with these defaults)
 LOOP_DEFAULTS = dict(
-    seed=0, perturbation=float(np.deg2rad(10.0)), max_perturbations=5, patience=20, progress_rtol=1e-6,
+    perturbation=float(np.deg2rad(10.0)), max_perturbations=5, patience=20, progress_rtol=1e-6,
     max_halvings=10, unreachable_rtol=1e-2,
 )
 
 
 def solve(chain, target, q0, method="pinv", *, tol=1e-6, max_iter=None, max_step=DEFAULT_MAX_STEP, rcond=1e-3,
           limits=True, q_pref=None, weights=None, link=None, orientation=None, orientation_weight=1.0,
-          record_history=True, seed=LOOP_DEFAULTS["seed"], perturbation=LOOP_DEFAULTS["perturbation"],
+          record_history=True, perturbation=LOOP_DEFAULTS["perturbation"],
           max_perturbations=LOOP_DEFAULTS["max_perturbations"], patience=LOOP_DEFAULTS["patience"],
           progress_rtol=LOOP_DEFAULTS["progress_rtol"], max_halvings=LOOP_DEFAULTS["max_halvings"],
           unreachable_rtol=LOOP_DEFAULTS["unreachable_rtol"], **method_options) -> IKResult:
@@ -1211,8 +1313,9 @@ def solve(chain, target, q0, method="pinv", *, tol=1e-6, max_iter=None, max_step
         Length that one radian of orientation error counts as.
     record_history : bool
         Keep a :class:`Step` per iteration in ``history`` (switch off for speed).
-    seed, perturbation, max_perturbations, patience, progress_rtol, max_halvings, unreachable_rtol
-        The stall handling of the shared loop (module docstring); ``perturbation`` in radians.
+    perturbation, max_perturbations, patience, progress_rtol, max_halvings, unreachable_rtol
+        The stall handling of the shared loop (module docstring); ``perturbation`` (the probe
+        size) in radians.
     **method_options
         Options of the method: dls ``damping``, ``min_damping``; sdls ``gamma_max``.
 
@@ -1246,7 +1349,7 @@ def solve(chain, target, q0, method="pinv", *, tol=1e-6, max_iter=None, max_step
     m, cfg, link, orientation, ow = _prepare(
         chain, method, tol=tol, max_iter=max_iter, max_step=max_step, rcond=rcond, limits=limits, q_pref=q_pref,
         weights=weights, link=link, orientation=orientation, orientation_weight=orientation_weight,
-        record=bool(record_history), seed=seed, perturbation=perturbation, max_perturbations=max_perturbations,
+        record=bool(record_history), perturbation=perturbation, max_perturbations=max_perturbations,
         patience=patience, progress_rtol=progress_rtol, max_halvings=max_halvings, unreachable_rtol=unreachable_rtol,
         options=method_options, B=1, batch=False,
     )
@@ -1264,16 +1367,15 @@ def solve(chain, target, q0, method="pinv", *, tol=1e-6, max_iter=None, max_step
 
 def solve_many(chain, targets, q0, method="pinv", *, tol=1e-6, max_iter=None, max_step=DEFAULT_MAX_STEP,
                rcond=1e-3, limits=True, q_pref=None, weights=None, link=None, orientation=None,
-               orientation_weight=1.0, seed=LOOP_DEFAULTS["seed"], perturbation=LOOP_DEFAULTS["perturbation"],
+               orientation_weight=1.0, perturbation=LOOP_DEFAULTS["perturbation"],
                max_perturbations=LOOP_DEFAULTS["max_perturbations"], patience=LOOP_DEFAULTS["patience"],
                progress_rtol=LOOP_DEFAULTS["progress_rtol"], max_halvings=LOOP_DEFAULTS["max_halvings"],
                unreachable_rtol=LOOP_DEFAULTS["unreachable_rtol"], **method_options) -> BatchResult:
     """:func:`solve` for many targets at once, vectorised over the batch (one loop, all rows together).
 
     Every method runs batched. Rows stop independently (a row that has converged or
-    given up is no longer updated), so each row gets what :func:`solve` would give it
-    (the random perturbations after a stall come from one generator for the batch, so
-    they differ from a single solve's; both are seeded).
+    given up is no longer updated) and follow exactly the rules of :func:`solve`, so each
+    row gets what :func:`solve` gives it (up to rounding).
 
     Parameters
     ----------
@@ -1309,7 +1411,7 @@ def solve_many(chain, targets, q0, method="pinv", *, tol=1e-6, max_iter=None, ma
     m, cfg, link, orientation, ow = _prepare(
         chain, method, tol=tol, max_iter=max_iter, max_step=max_step, rcond=rcond, limits=limits, q_pref=q_pref,
         weights=weights, link=link, orientation=orientation, orientation_weight=orientation_weight,
-        record=False, seed=seed, perturbation=perturbation, max_perturbations=max_perturbations,
+        record=False, perturbation=perturbation, max_perturbations=max_perturbations,
         patience=patience, progress_rtol=progress_rtol, max_halvings=max_halvings, unreachable_rtol=unreachable_rtol,
         options=method_options, B=B, batch=True,
     )

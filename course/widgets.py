@@ -110,8 +110,9 @@ class ChainView:
                         self.arm["joints"], self.target, self.goal]
         if self.ellipse is not None:
             self.dynamic.append(self.ellipse)
-        ax.legend(handles=[self.arm["links"], self.target, self.ghost["links"]], loc="upper right",
-                  fontsize="small")
+        self.dynamic.sort(key=lambda a: a.get_zorder())  # blit in the order a full draw uses
+        handles = [self.arm["links"], self.target] + ([self.ghost["links"]] if controller.q_pref is not None else [])
+        ax.legend(handles=handles, loc="upper right", fontsize="small")
         self.update()
         self._cid = fig.canvas.mpl_connect("draw_event", self._on_draw)
 
@@ -199,7 +200,7 @@ class _PlaygroundBase:
     _Controller = DragController2D
     _projection = None
 
-    def __init__(self, chain, method="pinv", *, q0=None, target=None, max_step=DEFAULT_MAX_STEP, iterations=25,
+    def __init__(self, chain, method="pinv", *, q0=None, target=None, max_step=DEFAULT_MAX_STEP, iterations=None,
                  settle_iterations=300, limits=True, q_pref=None, weights=None, tol=1e-6, rcond=1e-3,
                  show_singular_values=True, show_manipulability=False, show_workspace=False, figsize=(5.0, 5.0),
                  dpi=100, blit=True, interactive=None, title=None):
@@ -231,6 +232,8 @@ class _PlaygroundBase:
                               show_manipulability=show_manipulability, show_workspace=show_workspace)
         self.controller.observe(self._on_change)
         FigureCanvasAgg.draw(self.canvas)  # lay out once: picking and pixel_info need current transforms
+        FigureCanvasAgg.draw(self.canvas)  # (tight layout settles in two passes)
+        self.figure.set_layout_engine("none")  # then keep it: blitted frames and full draws must agree
         self._cids = []
         self.controls = None
         self._readout_label = None
@@ -286,6 +289,7 @@ class _PlaygroundBase:
         from .solvers import METHODS
 
         ctl = self.controller
+        self._iterations_set = ctl._iterations is not None
         full = W.Layout(width="auto")
         self._readout_label = W.Label(layout=W.Layout(width="100%"))
         self._readout_label.add_class("course-readout")
@@ -315,12 +319,18 @@ class _PlaygroundBase:
         def on_method(change):
             ctl.method = change["new"]
             self._message.value = ""
+            if not self._iterations_set:  # follow the method's own default until the user sets it
+                self._syncing = True
+                its.value = ctl.iterations
+                self._syncing = False
 
         def on_step(change):
             ctl.max_step = np.radians(change["new"])
 
         def on_its(change):
-            ctl.iterations = change["new"]
+            if not getattr(self, "_syncing", False):
+                self._iterations_set = True
+                ctl.iterations = change["new"]
 
         def on_limits(change):
             ctl.set_limits(change["new"])

@@ -1,7 +1,8 @@
 """course.grading (checks inside notebooks) and course.grade (the batch grader).
 
 The kernel tests grade everything in one batch (``--jobs 2``): every solution notebook,
-every generated exercise and the zoo of bad submissions in tests/grading_zoo/.
+every generated exercise and the zoo of bad submissions (tests/grading_zoo/zoo.py, built
+into a temporary folder).
 """
 
 from __future__ import annotations
@@ -21,7 +22,9 @@ from course.grade import ProgressBar, find_submissions, merge, table
 from course.grading import Question, expect_close, forbidden_names
 
 ROOT = Path(__file__).resolve().parents[1]
-ZOO = ROOT / "tests" / "grading_zoo"
+sys.path.insert(0, str(ROOT / "tests" / "grading_zoo"))
+import zoo  # noqa: E402
+
 SOLUTIONS = sorted((ROOT / "solutions").glob("*.ipynb"))
 EXERCISES = sorted((ROOT / "exercises").glob("*.ipynb"))
 
@@ -109,9 +112,15 @@ def test_calls_into_the_package_implementation_are_flagged_statically_and_at_run
     assert forbidden_names(lambda x: 2 * x, ["numpy.linalg.pinv"]) == []
 
 
-def test_merge_takes_checks_from_the_source_and_answers_from_the_student():
+@pytest.fixture(scope="module")
+def zoo_dir(tmp_path_factory):
+    d = tmp_path_factory.mktemp("zoo")
+    return d, zoo.build(d)
+
+
+def test_merge_takes_checks_from_the_source_and_answers_from_the_student(zoo_dir):
     src = nbformat.read(ROOT / "solutions" / "01-forward-kinematics.ipynb", as_version=4)
-    sub = nbformat.read(ZOO / "edited_checks.ipynb", as_version=4)
+    sub = nbformat.read(zoo_dir[0] / "edited_checks.ipynb", as_version=4)
     extra = nbformat.v4.new_code_cell("helper = 1")
     sub.cells.insert(3, extra)
     del sub.cells[0]  # the student deleted the title
@@ -125,8 +134,8 @@ def test_merge_takes_checks_from_the_source_and_answers_from_the_student():
     assert any(c.source == "helper = 1" for c in nb.cells)
 
 
-def test_find_submissions_and_progress_bar_and_table():
-    subs = find_submissions([ZOO])
+def test_find_submissions_and_progress_bar_and_table(zoo_dir):
+    subs = find_submissions([zoo_dir[0]])
     assert {s.student for s in subs} >= {"cheater", "kernel_death", "infinite_loop"}
     out = io.StringIO()
     bar = ProgressBar(3, stream=out, width=6)
@@ -147,8 +156,9 @@ def _digest(paths):
 
 
 @pytest.fixture(scope="module")
-def graded(tmp_path_factory):
+def graded(tmp_path_factory, zoo_dir):
     cwd = tmp_path_factory.mktemp("grader-cwd")
+    ZOO = zoo_dir[0]
     originals = sorted(ZOO.glob("*.ipynb")) + SOLUTIONS + EXERCISES
     before = _digest(originals)
     cmd = [sys.executable, "-m", "course.grade", str(ZOO), *map(str, SOLUTIONS), *map(str, EXERCISES),
@@ -156,7 +166,8 @@ def graded(tmp_path_factory):
     proc = subprocess.run(cmd, cwd=cwd, capture_output=True, text=True, timeout=600)
     assert proc.returncode == 0, proc.stderr
     results = json.loads((cwd / "out" / "grades.json").read_text())
-    return {"cwd": cwd, "proc": proc, "results": results, "before": before, "after": _digest(originals)}
+    return {"cwd": cwd, "proc": proc, "results": results, "before": before, "after": _digest(originals), "zoo": ZOO,
+            "expected": zoo_dir[1]}
 
 
 def _by_submission(graded, path):
@@ -185,15 +196,17 @@ def test_every_exercise_scores_zero_saying_not_implemented(graded, path):
         assert q["status"] == "not implemented" and "not implemented" in q["feedback"], q
 
 
-ZOO_EXPECTED = json.loads((ZOO / "expected.json").read_text())
+ZOO_CASES = [*zoo.cases(nbformat.read(ROOT / "solutions" / "01-forward-kinematics.ipynb", as_version=4)),
+             "corrupt-01-forward-kinematics"]
 
 
-@pytest.mark.parametrize("name", sorted(ZOO_EXPECTED))
+@pytest.mark.parametrize("name", ZOO_CASES)
 def test_zoo_gets_exactly_the_expected_points_and_reasons(graded, name):
-    res = _by_submission(graded, ZOO / f"{name}.ipynb")
+    res = _by_submission(graded, graded["zoo"] / f"{name}.ipynb")
+    expected = graded["expected"][name]
     got = {q["grade_id"]: q for q in res["questions"]}
-    assert set(got) == set(ZOO_EXPECTED[name])
-    for gid, (points, status, reason) in ZOO_EXPECTED[name].items():
+    assert set(got) == set(expected)
+    for gid, (points, status, reason) in expected.items():
         assert (got[gid]["points"], got[gid]["status"]) == (points, status), got[gid]["feedback"]
         assert reason in got[gid]["feedback"] + " ".join(res["notes"]), got[gid]["feedback"]
 
@@ -202,19 +215,8 @@ def test_result_files_are_complete_and_small(graded):
     out = graded["cwd"] / "out"
     rows = (out / "grades.csv").read_text().splitlines()
     assert rows[0].startswith("student,exercise,submission,total,max_total,fk-planar,fk-mixed")
-    assert len(rows) == 1 + len(graded["results"]) == 1 + len(ZOO_EXPECTED) + len(SOLUTIONS) + len(EXERCISES)
+    assert len(rows) == 1 + len(graded["results"]) == 1 + len(ZOO_CASES) + len(SOLUTIONS) + len(EXERCISES)
     assert (out / "grades.json").stat().st_size < 500_000  # the huge outputs were dropped
     assert "timed out after 4 s" in (out / "feedback" / "infinite_loop.txt").read_text()
     assert "[" in graded["proc"].stderr and f"{len(rows) - 1}/{len(rows) - 1}" in graded["proc"].stderr  # the bar
     assert "kernel_death" in graded["proc"].stdout  # the table
-
-
-def test_the_zoo_files_are_what_its_builder_makes(tmp_path):
-    sys.path.insert(0, str(ZOO))
-    try:
-        import build
-    finally:
-        sys.path.remove(str(ZOO))
-    texts = build.build(tmp_path)
-    for name, text in texts.items():
-        assert (ZOO / name).read_text(encoding="utf-8") == text, name

@@ -339,3 +339,17 @@ def test_3d_drag_target_and_picking_after_rotating_the_view():
 def test_3d_controller_needs_a_view():
     with pytest.raises(ValueError, match="axes .* or camera"):
         DragController3D(_arm3d())
+
+
+def test_release_position_counts_as_a_last_motion(setup2d):
+    """A throttled front end may drop the final mousemove; the release still carries the position."""
+    fig, ax, ctl = setup2d
+    start = ctl.end_point
+    _event(fig, "button_press_event", *_px(ax, start))
+    offset = ctl.grab.offset
+    _event(fig, "motion_notify_event", *_px(ax, start + [-0.1, 0.1]))
+    final = (int(_px(ax, [0.5, 1.2])[0]), int(_px(ax, [0.5, 1.2])[1]))
+    _event(fig, "button_release_event", *final)  # no motion there first
+    want = ax.transData.inverted().transform(final) + offset
+    np.testing.assert_allclose(ctl.target, want, atol=1e-9)
+    np.testing.assert_allclose(ctl.end_point, want, atol=TOL)

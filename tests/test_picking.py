@@ -56,15 +56,15 @@ def ref_perspective(fovy, aspect, zn, zf):
     return M
 
 
-def ref_frustum(l, r, b, t, n, f):
-    return np.array([[2 * n / (r - l), 0, (r + l) / (r - l), 0],
+def ref_frustum(lf, r, b, t, n, f):
+    return np.array([[2 * n / (r - lf), 0, (r + lf) / (r - lf), 0],
                      [0, 2 * n / (t - b), (t + b) / (t - b), 0],
                      [0, 0, -(f + n) / (f - n), -2 * f * n / (f - n)],
                      [0, 0, -1, 0]])
 
 
-def ref_ortho(l, r, b, t, n, f):
-    return np.array([[2 / (r - l), 0, 0, -(r + l) / (r - l)],
+def ref_ortho(lf, r, b, t, n, f):
+    return np.array([[2 / (r - lf), 0, 0, -(r + lf) / (r - lf)],
                      [0, 2 / (t - b), 0, -(t + b) / (t - b)],
                      [0, 0, -2 / (f - n), -(f + n) / (f - n)],
                      [0, 0, 0, 1]])
@@ -606,3 +606,15 @@ def test_hit_link_needs_a_chain_hit():
     assert isinstance(hit, Hit)
     with pytest.raises(ValueError, match="chain_scene"):
         hit_link(hit)
+
+
+def test_contract_names_are_re_exported_from_course():
+    import course
+    import course.picking as picking
+
+    for name in ("perspective", "ortho", "look_at", "project", "unproject", "pick_matrix", "Ray", "ray_through_pixel",
+                 "intersect_sphere", "intersect_box", "intersect_capsule", "Node", "pick", "Hit", "select", "HitRecord",
+                 "chain_scene", "pick_2d", "drag_in_screen_plane"):
+        assert getattr(course, name) is getattr(picking, name), name
+        assert name in picking.__all__
+    assert all(hasattr(picking, name) for name in picking.__all__)

@@ -1,9 +1,14 @@
-"""Build the zoo of bad submissions from exercise 01: ``python tests/grading_zoo/build.py``.
+"""The zoo of bad submissions, built from exercise 01: ``python tests/grading_zoo/zoo.py DIR``.
 
 Each zoo notebook is the student version of ``solutions/01-forward-kinematics.ipynb`` with
-its answer cells replaced by a way of failing. ``expected.json`` holds the points and the
-reasons the grader must give; ``tests/test_grading.py`` grades the zoo and compares, and
-checks that these files are what this script builds.
+its answer cells replaced by a way of failing (a syntax error, exceptions, an infinite loop
+deaf to interrupts, ``os._exit``, huge outputs, a missing function, deleting and writing
+files in the working folder, calls into the package's implementation, wrong answers, edited
+check cells, a file that is not JSON). :func:`build` writes them and returns the points,
+status and reason the grader must give for each question; ``tests/test_grading.py`` builds
+the zoo in a temporary folder, grades it and compares. The notebooks are not stored in the
+repository: they are generated from the current solution, so they cannot drift from it (and
+neither nbval nor ruff should run a notebook that loops forever or has a syntax error).
 """
 
 from __future__ import annotations
@@ -14,11 +19,7 @@ from pathlib import Path
 
 import nbformat
 
-HERE = Path(__file__).resolve().parent
-ROOT = HERE.parents[1]
-sys.path.insert(0, str(ROOT))
-
-from course.authoring import make_exercise, nbgrader_meta, render, solution_regions  # noqa: E402
+from course.authoring import ROOT, make_exercise, nbgrader_meta, render, solution_regions
 
 SOURCE = ROOT / "solutions" / "01-forward-kinematics.ipynb"
 HEAD1 = "def end_frame(lengths, q):\n"
@@ -110,8 +111,8 @@ def cases(src) -> dict[str, dict]:
     }
 
 
-def build(out: Path = HERE) -> dict[str, str]:
-    """Write the zoo; return name -> file text (also used by the test to check it is current)."""
+def build(out: Path) -> dict[str, dict]:
+    """Write the zoo into ``out``; return submission stem -> {grade_id: [points, status, reason]}."""
     src = nbformat.read(SOURCE, as_version=4)
     exercise = make_exercise(src)
     texts, expected = {}, {}
@@ -135,12 +136,15 @@ def build(out: Path = HERE) -> dict[str, str]:
     texts["corrupt-01-forward-kinematics.ipynb"] = '{"cells": [ this is not json\n'
     expected["corrupt-01-forward-kinematics"] = {"fk-planar": [0, "unreadable", "could not be read"],
                                                  "fk-mixed": [0, "unreadable", "could not be read"]}
-    texts["expected.json"] = json.dumps(expected, indent=1, sort_keys=True) + "\n"
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
     for name, text in texts.items():
         (out / name).write_text(text, encoding="utf-8")
-    return texts
+    return expected
 
 
 if __name__ == "__main__":
-    for name in build():
-        print("wrote", HERE / name)
+    if len(sys.argv) != 2:
+        sys.exit(__doc__)
+    for name, want in build(Path(sys.argv[1])).items():
+        print(name, json.dumps(want))

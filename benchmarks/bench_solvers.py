@@ -1,0 +1,251 @@
+"""Speed and success of the IK solvers, against a plain numpy DLS loop and ikpy.
+
+The problem (issue 3): planar chains of N = 2, 3, 7, 20, 50 revolute joints, each link 1/N
+long (reach 1); targets f(q) of uniform random angles in [-pi, pi); one random initial guess
+per target from the same range; success means |f(q) - target| < 1e-6.
+
+Printed per method and N: success rate, median and 95th-percentile time per solve,
+median iterations; then the batched solves (time per target = batch time / B). References,
+in the same run:
+
+* ``plain loop``: damped least squares written directly in numpy in this script (2 x N
+  analytic Jacobian, closed-form 2x2 solve), with *the same rule as* ``solve(method="dls")``:
+  lambda^2 = 0.5 |E|^2 + 1e-6, the lecture's 2-degree clamp, the same tolerance and cap. It
+  has none of the loop's safeguards (limits, backtracking, stall probes, history), so the
+  ratio ``solve / plain`` is the price of the shared loop.
+* ``plain batched``: the same loop vectorised over the targets (reference for solve_many).
+* ``ikpy`` (when installed): an equivalent ikpy chain (revolute about z, links along x),
+  ``chain.inverse_kinematics(target, initial_position=...)`` with its defaults (scipy
+  least_squares). It is slow, so only a subset of the targets is timed (printed).
+
+Single solves are timed target by target with the solvers interleaved (each target runs
+every solver in turn), so that background load affects them alike. ``record_history=False``.
+
+Run:  python benchmarks/bench_solvers.py            (1000 targets per N; several minutes)
+      python benchmarks/bench_solvers.py --quick    (100 targets per N)
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import platform
+import time
+import warnings
+
+import numpy as np
+
+from course import METHODS, planar_chain, solve, solve_many
+
+NS = (2, 3, 7, 20, 50)
+TOL = 1e-6
+MAX_STEP = np.deg2rad(2.0)
+DAMPING, MIN_DAMPING = 0.5, 1e-3  # the defaults of course.solvers.dls_step
+MAX_ITER = METHODS["dls"].max_iter
+
+
+def make_problem(N, B, seed=0):
+    rng = np.random.default_rng(seed * 1000 + N)
+    arm = planar_chain(np.full(N, 1.0 / N))
+    targets = arm.end_point(rng.uniform(-np.pi, np.pi, (B, N)))
+    q0 = rng.uniform(-np.pi, np.pi, (B, N))
+    return arm, targets, q0
+
+
+# --- references ------------------------------------------------------------------------------------------
+def plain_dls(lengths, t, q, tol=TOL, max_iter=MAX_ITER, max_step=MAX_STEP, damping=DAMPING, min_damping=MIN_DAMPING):
+    """Damped least squares in plain numpy for a planar chain: returns (q, iterations)."""
+    q = q.copy()
+    tx, ty = float(t[0]), float(t[1])
+    tol2 = tol * tol
+    md2 = min_damping * min_damping
+    for k in range(max_iter + 1):
+        th = np.cumsum(q)
+        c = np.cos(th) * lengths
+        s = np.sin(th) * lengths
+        ex = tx - float(c.sum())
+        ey = ty - float(s.sum())
+        e2 = ex * ex + ey * ey
+        if e2 < tol2 or k == max_iter:
+            return q, k
+        jx = -np.cumsum(s[::-1])[::-1]  # d(x)/dq_i = -sum_{j>=i} l_j sin(theta_j)
+        jy = np.cumsum(c[::-1])[::-1]  # d(y)/dq_i = +sum_{j>=i} l_j cos(theta_j)
+        lam2 = damping * e2 + md2
+        a = float(jx @ jx) + lam2
+        b = float(jx @ jy)
+        d = float(jy @ jy) + lam2
+        det = a * d - b * b
+        y0 = (d * ex - b * ey) / det
+        y1 = (a * ey - b * ex) / det
+        L = jx * y0 + jy * y1
+        m = float(np.abs(L).max())
+        if m > max_step:
+            L *= max_step / m
+        q += L
+    return q, max_iter
+
+
+def plain_dls_batched(lengths, T, Q, tol=TOL, max_iter=MAX_ITER, max_step=MAX_STEP, damping=DAMPING,
+                      min_damping=MIN_DAMPING):
+    """The same loop vectorised over targets: returns (Q, iterations)."""
+    Q = Q.copy()
+    iters = np.zeros(len(Q), dtype=int)
+    act = np.arange(len(Q))
+    for k in range(max_iter + 1):
+        q = Q[act]
+        th = np.cumsum(q, axis=1)
+        c = np.cos(th) * lengths
+        s = np.sin(th) * lengths
+        ex = T[act, 0] - c.sum(axis=1)
+        ey = T[act, 1] - s.sum(axis=1)
+        e2 = ex * ex + ey * ey
+        keep = e2 >= tol * tol
+        if k == max_iter or not keep.any():
+            break
+        if not keep.all():
+            act, q, c, s, ex, ey, e2 = act[keep], q[keep], c[keep], s[keep], ex[keep], ey[keep], e2[keep]
+        jx = -np.cumsum(s[:, ::-1], axis=1)[:, ::-1]
+        jy = np.cumsum(c[:, ::-1], axis=1)[:, ::-1]
+        lam2 = damping * e2 + min_damping * min_damping
+        a = np.einsum("ij,ij->i", jx, jx) + lam2
+        b = np.einsum("ij,ij->i", jx, jy)
+        d = np.einsum("ij,ij->i", jy, jy) + lam2
+        det = a * d - b * b
+        y0 = (d * ex - b * ey) / det
+        y1 = (a * ey - b * ex) / det
+        L = jx * y0[:, None] + jy * y1[:, None]
+        m = np.abs(L).max(axis=1)
+        L *= np.minimum(1.0, max_step / np.where(m > 0, m, 1.0))[:, None]
+        Q[act] = q + L
+        iters[act] += 1
+    return Q, iters
+
+
+def ikpy_solver(N):
+    """An ikpy chain equivalent to planar_chain([1/N] * N), or None when ikpy is not installed."""
+    try:
+        from ikpy.chain import Chain as IKChain
+        from ikpy.link import OriginLink, URDFLink
+    except ImportError:
+        return None
+    length = 1.0 / N
+    links = [OriginLink()]
+    for i in range(N):
+        links.append(URDFLink(name=f"q{i + 1}", origin_translation=[0.0 if i == 0 else length, 0.0, 0.0],
+                              origin_orientation=[0.0, 0.0, 0.0], rotation=[0.0, 0.0, 1.0]))
+    links.append(URDFLink(name="tip", origin_translation=[length, 0.0, 0.0], origin_orientation=[0.0, 0.0, 0.0],
+                          joint_type="fixed"))
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        chain = IKChain(links, active_links_mask=[False] + [True] * N + [False])
+
+    def run(t, q0):
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            sol = chain.inverse_kinematics([t[0], t[1], 0.0], initial_position=np.concatenate([[0.0], q0, [0.0]]))
+        return np.asarray(sol[1:-1]), -1
+
+    return run
+
+
+# --- measuring -------------------------------------------------------------------------------------------
+def stats(name, times, q, iters, arm, targets):
+    err = np.linalg.norm(arm.end_point(np.asarray(q)) - targets, axis=1)
+    times = np.asarray(times)
+    return {
+        "name": name, "n": len(times), "success": float(np.mean(err < TOL)),
+        "median": float(np.median(times)), "p95": float(np.percentile(times, 95)),
+        "iters": float(np.median(iters)) if np.all(np.asarray(iters) >= 0) else float("nan"),
+    }
+
+
+def bench_N(N, B, n_ikpy, methods):
+    arm, targets, q0 = make_problem(N, B)
+    lengths = np.full(N, 1.0 / N)
+    solvers = {"plain loop": lambda t, q: plain_dls(lengths, t, q)}
+    for m in methods:
+        def run(t, q, m=m):
+            r = solve(arm, t, q, method=m, record_history=False)
+            return r.q, r.iterations
+        solvers[f"solve {m}"] = run
+    out = {name: ([], [], []) for name in solvers}
+    for b in range(B):  # interleaved: every solver on this target, in turn
+        for name, fn in solvers.items():
+            t0 = time.perf_counter()
+            q, it = fn(targets[b], q0[b])
+            dt = time.perf_counter() - t0
+            out[name][0].append(dt)
+            out[name][1].append(q)
+            out[name][2].append(it)
+    rows = [stats(name, *out[name], arm, targets) for name in solvers]
+    ik = ikpy_solver(N)
+    if ik is not None and n_ikpy:
+        ts, qs = [], []
+        for b in range(n_ikpy):
+            t0 = time.perf_counter()
+            q, _ = ik(targets[b], q0[b])
+            ts.append(time.perf_counter() - t0)
+            qs.append(q)
+        rows.append(stats(f"ikpy ({n_ikpy} targets)", ts, qs, [-1] * n_ikpy, arm, targets[:n_ikpy]))
+    # batched
+    batch = []
+    t0 = time.perf_counter()
+    Qb, itb = plain_dls_batched(lengths, targets, q0)
+    dt = time.perf_counter() - t0
+    batch.append(stats("plain batched", [dt / B] * B, Qb, itb, arm, targets))
+    for m in methods:
+        t0 = time.perf_counter()
+        res = solve_many(arm, targets, q0, method=m)
+        dt = time.perf_counter() - t0
+        batch.append(stats(f"solve_many {m}", [dt / B] * B, res.q, res.iterations, arm, targets))
+    return rows, batch
+
+
+def fmt_us(seconds):
+    us = seconds * 1e6
+    return f"{us:,.0f}" if us >= 10 else f"{us:.1f}"
+
+
+def main(argv=None):
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--quick", action="store_true", help="100 targets per N instead of 1000")
+    parser.add_argument("--targets", type=int, default=None, help="targets per N (overrides --quick)")
+    parser.add_argument("--methods", default=",".join(METHODS), help="comma-separated methods")
+    parser.add_argument("--ns", default=",".join(map(str, NS)), help="comma-separated chain sizes")
+    args = parser.parse_args(argv)
+    B = args.targets or (100 if args.quick else 1000)
+    methods = [m for m in args.methods.split(",") if m]
+    ns = [int(n) for n in args.ns.split(",") if n]
+    print(f"# bench_solvers: {B} targets per N, tol {TOL:g}, max_step 2 deg; numpy {np.__version__}, "
+          f"python {platform.python_version()}, {os.cpu_count()} CPUs")
+    print("| N | solver | success | median us | p95 us | median iters | vs plain loop | vs ikpy |")
+    print("|---|---|---|---|---|---|---|---|")
+    batch_lines = []
+    for N in ns:
+        n_ikpy = min(B, {2: 100, 3: 100, 7: 50, 20: 20}.get(N, 10))
+        if args.quick:
+            n_ikpy = min(n_ikpy, 20)
+        rows, batch = bench_N(N, B, n_ikpy, methods)
+        plain = rows[0]["median"]
+        ikpy = next((r["median"] for r in rows if r["name"].startswith("ikpy")), None)
+        for r in rows:
+            vs_plain = f"{r['median'] / plain:.2f}x"
+            vs_ikpy = "" if ikpy is None or r["name"].startswith("ikpy") else f"{ikpy / r['median']:.0f}x faster"
+            it = "" if np.isnan(r["iters"]) else f"{r['iters']:.0f}"
+            print(f"| {N} | {r['name']} | {100 * r['success']:.1f}% | {fmt_us(r['median'])} | {fmt_us(r['p95'])} "
+                  f"| {it} | {vs_plain} | {vs_ikpy} |", flush=True)
+        ref = batch[0]["median"]
+        for r in batch:
+            batch_lines.append(f"| {N} | {r['name']} | {100 * r['success']:.1f}% | {fmt_us(r['median'])} "
+                               f"| {r['iters']:.0f} | {r['median'] / ref:.2f}x |")
+    print()
+    print("Batched (time per target = batch time / B):")
+    print()
+    print("| N | solver | success | us per target | median iters | vs plain batched |")
+    print("|---|---|---|---|---|---|")
+    for line in batch_lines:
+        print(line)
+
+
+if __name__ == "__main__":
+    main()
