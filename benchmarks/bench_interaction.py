@@ -83,6 +83,7 @@ def time_motion(chain, q0, method, events, *, blit=True, view=True):
     ctl.release()
     ctl.press(ctl.end_point, tolerance=0.2)
     times = []
+    lag = []
     for p in pts:
         if view:
             x, y = ax.transData.transform(p)
@@ -93,8 +94,9 @@ def time_motion(chain, q0, method, events, *, blit=True, view=True):
             t0 = time.perf_counter()
             ctl.drag(p)
         times.append((time.perf_counter() - t0) * 1e3)
+        lag.append(float(np.linalg.norm(ctl.end_point - (p + ctl.grab.offset))))
     ctl.release()
-    return times
+    return times, lag
 
 
 def time_ipympl(chain, q0, method, events):
@@ -133,16 +135,19 @@ def stats(times):
 
 def kernel_tables(events):
     print(f"kernel side: one motion event (solve from the previous pose + artist updates + blit), Agg canvas, "
-          f"{events} events, 25 iterations per event, median / p90 / max in ms")
-    print("| links | method | blit median | blit p90 | blit max | full-redraw median | solve-only median |")
-    print("|---|---|---|---|---|---|---|")
+          f"{events} events around a circle, default iterations per event (25; 5 sweeps for ccd/fabrik); ms. "
+          f"'lag' = median distance end point -> mouse after each event, in units of the reach 2.3")
+    print("| links | method | blit median | blit p90 | blit max | full-redraw median | solve-only median | lag |")
+    print("|---|---|---|---|---|---|---|---|")
     for n in (3, 7, 20):
         chain, q0 = arm(n)
         for method in METHODS:
-            b = stats(time_motion(chain, q0, method, events))
-            f = stats(time_motion(chain, q0, method, max(20, events // 5), blit=False))
-            s = stats(time_motion(chain, q0, method, events, view=False))
-            print(f"| {n} | {method} | {b[0]:.2f} | {b[1]:.2f} | {b[2]:.2f} | {f[0]:.2f} | {s[0]:.2f} |")
+            times, lag = time_motion(chain, q0, method, events)
+            b = stats(times)
+            f = stats(time_motion(chain, q0, method, max(20, events // 5), blit=False)[0])
+            s = stats(time_motion(chain, q0, method, events, view=False)[0])
+            print(f"| {n} | {method} | {b[0]:.2f} | {b[1]:.2f} | {b[2]:.2f} | {f[0]:.2f} | {s[0]:.2f} | "
+                  f"{statistics.median(lag) / chain.reach:.1e} |")
     print()
     print("ipympl canvas (what the kernel does per browser mousemove, including the PNG frame encoding), pinv")
     print("| links | median | p90 | max |")

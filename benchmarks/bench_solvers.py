@@ -19,7 +19,10 @@ in the same run:
   least_squares). It is slow, so only a subset of the targets is timed (printed).
 
 Single solves are timed target by target with the solvers interleaved (each target runs
-every solver in turn), so that background load affects them alike. ``record_history=False``.
+every solver in turn), so that background load affects them alike; batched solves are run
+three times, interleaved, and the best time kept. ``record_history=False`` everywhere. One
+extra row, ``solve dls, max_step=None``, drops the lecture's 2-degree clamp (the damping
+alone bounds the steps) to show what the clamp costs in iterations.
 
 Run:  python benchmarks/bench_solvers.py            (1000 targets per N; several minutes)
       python benchmarks/bench_solvers.py --quick    (100 targets per N)
@@ -159,7 +162,7 @@ def stats(name, times, q, iters, arm, targets):
     }
 
 
-def bench_N(N, B, n_ikpy, methods):
+def bench_N(N, B, n_ikpy, methods, repeat=3):
     arm, targets, q0 = make_problem(N, B)
     lengths = np.full(N, 1.0 / N)
     solvers = {"plain loop": lambda t, q: plain_dls(lengths, t, q)}
@@ -168,6 +171,11 @@ def bench_N(N, B, n_ikpy, methods):
             r = solve(arm, t, q, method=m, record_history=False)
             return r.q, r.iterations
         solvers[f"solve {m}"] = run
+    if "dls" in methods:  # without the lecture's clamp, for comparison: the damping alone bounds the steps
+        def run_free(t, q):
+            r = solve(arm, t, q, method="dls", max_step=None, record_history=False)
+            return r.q, r.iterations
+        solvers["solve dls, max_step=None"] = run_free
     out = {name: ([], [], []) for name in solvers}
     for b in range(B):  # interleaved: every solver on this target, in turn
         for name, fn in solvers.items():
@@ -187,17 +195,21 @@ def bench_N(N, B, n_ikpy, methods):
             ts.append(time.perf_counter() - t0)
             qs.append(q)
         rows.append(stats(f"ikpy ({n_ikpy} targets)", ts, qs, [-1] * n_ikpy, arm, targets[:n_ikpy]))
-    # batched
-    batch = []
-    t0 = time.perf_counter()
-    Qb, itb = plain_dls_batched(lengths, targets, q0)
-    dt = time.perf_counter() - t0
-    batch.append(stats("plain batched", [dt / B] * B, Qb, itb, arm, targets))
+    # batched: each timed `repeat` times, interleaved, best time kept
+    batched = {"plain batched": lambda: plain_dls_batched(lengths, targets, q0)}
     for m in methods:
-        t0 = time.perf_counter()
-        res = solve_many(arm, targets, q0, method=m)
-        dt = time.perf_counter() - t0
-        batch.append(stats(f"solve_many {m}", [dt / B] * B, res.q, res.iterations, arm, targets))
+        def run_many(m=m):
+            res = solve_many(arm, targets, q0, method=m)
+            return res.q, res.iterations
+        batched[f"solve_many {m}"] = run_many
+    best = {name: np.inf for name in batched}
+    results = {}
+    for _ in range(repeat):
+        for name, fn in batched.items():
+            t0 = time.perf_counter()
+            results[name] = fn()
+            best[name] = min(best[name], time.perf_counter() - t0)
+    batch = [stats(name, [best[name] / B] * B, *results[name], arm, targets) for name in batched]
     return rows, batch
 
 
@@ -225,7 +237,7 @@ def main(argv=None):
         n_ikpy = min(B, {2: 100, 3: 100, 7: 50, 20: 20}.get(N, 10))
         if args.quick:
             n_ikpy = min(n_ikpy, 20)
-        rows, batch = bench_N(N, B, n_ikpy, methods)
+        rows, batch = bench_N(N, B, n_ikpy, methods, repeat=1 if args.quick else 3)
         plain = rows[0]["median"]
         ikpy = next((r["median"] for r in rows if r["name"].startswith("ikpy")), None)
         for r in rows:

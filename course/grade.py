@@ -76,13 +76,12 @@ class Submission:
 def find_submissions(paths: Iterable[str | Path]) -> list[Submission]:
     """Notebooks under ``paths``; the student is the first folder below a given folder, or the stem.
 
-    >>> import tempfile, pathlib
-    >>> d = pathlib.Path(tempfile.mkdtemp())
-    >>> (d / "alice").mkdir(); (d / "alice" / "01-x.ipynb").write_text("{}")
-    4
-    >>> (d / "bob.ipynb").write_text("{}")
-    2
-    >>> [(s.student, s.path.name) for s in find_submissions([d])]
+    >>> with tempfile.TemporaryDirectory() as tmp:
+    ...     d = Path(tmp)
+    ...     (d / "alice").mkdir()
+    ...     _ = (d / "alice" / "01-x.ipynb").write_text("{}")
+    ...     _ = (d / "bob.ipynb").write_text("{}")
+    ...     [(s.student, s.path.name) for s in find_submissions([d])]
     [('alice', '01-x.ipynb'), ('bob', 'bob.ipynb')]
     """
     out = []
@@ -499,7 +498,7 @@ class ProgressBar:
     >>> out = io.StringIO()
     >>> bar = ProgressBar(4, stream=out, width=8)
     >>> bar.update("alice"); bar.update("bob")
-    >>> out.getvalue().split("\\r")[-1]
+    >>> out.getvalue().split("\\r")[-1].rstrip()
     '[####....] 2/4  50%  bob'
     >>> bar.close()
     """

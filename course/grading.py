@@ -120,6 +120,8 @@ def fmt(value, precision: int = 4) -> str:
     'None'
     """
     try:
+        if value is None or isinstance(value, (str, bytes, dict)):
+            raise TypeError
         arr = np.asarray(value, dtype=float)
     except (TypeError, ValueError):
         text = repr(value)
@@ -192,6 +194,8 @@ def expect_close(actual, expected, what: str, *, atol: float = 1e-6, rtol: float
 def _resolve(path: str):
     """Import ``a.b.C.meth`` and return ``(owner, attribute name, object)``."""
     parts = path.split(".")
+    if parts[0] not in sys.modules and parts[0] != "course":
+        raise ImportError(f"{parts[0]} is not imported")  # nothing can be using it: do not import it here
     for k in range(len(parts) - 1, 0, -1):
         try:
             obj = importlib.import_module(".".join(parts[:k]))
@@ -431,6 +435,7 @@ class Question:
         name = self.answer
 
         def call(*args, **kwargs):
+            call.count += 1
             text = _call_text(name, args, kwargs)
             args = [a.copy() if isinstance(a, np.ndarray) else a for a in args]
             try:
@@ -447,6 +452,7 @@ class Question:
             return out
 
         call.__name__ = name
+        call.count = 0
         return call
 
     def run(self) -> QuestionResult:
@@ -481,6 +487,7 @@ class Question:
             part = PartResult(title, points)
             r.parts.append(part)
             t0 = time.perf_counter()
+            calls_before = wrapped.count
             try:
                 check(wrapped)
             except _NotImplemented:
@@ -498,10 +505,13 @@ class Question:
                 part.message = "interrupted: your function took too long (an infinite loop?)"
                 r.parts.append(PartResult("(remaining parts not run)", 0.0))
                 break
-            except Exception as exc:  # noqa: BLE001 - a bug in the check itself
-                r.status = "check error"
-                part.message = f"the check itself failed ({type(exc).__name__}: {exc}); tell your instructor"
-                continue
+            except Exception as exc:  # noqa: BLE001 - the check could not use the answer, or a bug in it
+                if wrapped.count > calls_before:  # most likely an answer of the wrong kind or shape
+                    part.message = (f"your answer could not be checked ({type(exc).__name__}: {exc}): "
+                                    "does it return what the docstring says?")
+                else:
+                    r.status = "check error"
+                    part.message = f"the check itself failed ({type(exc).__name__}: {exc}); tell your instructor"
             else:
                 elapsed = time.perf_counter() - t0
                 if elapsed > self.time_limit:

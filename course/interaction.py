@@ -31,6 +31,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ._validate import as_finite, as_q, as_scalar
+from .chain import Chain
 from .picking import (
     axes3d_camera,
     chain_scene,
@@ -41,6 +42,7 @@ from .picking import (
     pick,
     ray_through_pixel,
 )
+from .solvers import METHODS, solve
 
 __all__ = ["Grab", "Readout", "DragController2D", "DragController3D"]
 
@@ -115,8 +117,8 @@ class _Controller:
     def __init__(self, chain, q0=None, target=None, *, method="pinv", max_step=DEFAULT_MAX_STEP, iterations=None,
                  settle_iterations=300, tol=1e-6, rcond=1e-3, limits=True, q_pref=None, weights=None,
                  pick_radius=None):
-        from .solvers import METHODS
-
+        if not isinstance(chain, Chain):
+            raise TypeError(f"chain must be a course.Chain, got {type(chain).__name__}")
         self.chain = chain
         self._methods = METHODS
         q0 = np.zeros(chain.n) if q0 is None else as_q(q0, chain.n, "q0", batch=False)
@@ -266,8 +268,6 @@ class _Controller:
 
     # -- actions in world coordinates --------------------------------------------------------
     def _solve(self, goal, max_iter: int) -> None:
-        from .solvers import solve
-
         link = self.grab.link if self.grab is not None and self.grab.kind == "link" else None
         note = ""
         q_pref, weights = self.q_pref, self.weights
@@ -429,7 +429,7 @@ class DragController2D(_Controller):
     """
 
     def __init__(self, chain, q0=None, target=None, *, axes=None, pixel_tolerance: float = 10.0, **options):
-        if chain.dim != 2:
+        if isinstance(chain, Chain) and chain.dim != 2:
             raise ValueError(f"DragController2D needs a 2D chain, got a {chain.dim}D chain")
         super().__init__(chain, q0, target, **options)
         self.axes = axes
@@ -563,7 +563,7 @@ class DragController3D(_Controller):
     """
 
     def __init__(self, chain, q0=None, target=None, *, axes=None, camera=None, **options):
-        if chain.dim != 3:
+        if isinstance(chain, Chain) and chain.dim != 3:
             raise ValueError(f"DragController3D needs a 3D chain, got a {chain.dim}D chain")
         if axes is None and camera is None:
             raise ValueError("DragController3D needs axes (an Axes3D) or camera (a callable)")

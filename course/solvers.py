@@ -20,8 +20,9 @@ What the loop adds to the lecture, each documented where it is done:
   motion ``l_i = bound - q_i`` is subtracted from ``E`` before re-solving), so a limit can
   be reached; a joint already on its limit gets ``l_i = 0`` exactly. Every ``q`` the loop
   produces is within the limits (a final ``clip`` removes rounding).
-* **Monotone error** (no oscillation): a step that increases ``|E|`` is halved (at most
-  ``max_halvings`` times); if even that fails, the solver has stalled.
+* **Monotone error**: a step that increases ``|E|`` is halved (at most ``max_halvings``
+  times; with a preference, its null-space term is dropped first); if even that fails,
+  the solver has stalled. The error of every record of the history is <= the one before.
 * **No oscillation**: a step that reverses the previous one (cosine < -1/2) halves the
   step cap of that target, a trust region: the linear model overshot; other steps let the
   cap grow back (doubling) to ``max_step``.
@@ -29,6 +30,7 @@ What the loop adds to the lecture, each documented where it is done:
   a failed halving, or less than ``progress_rtol`` relative progress over ``patience``
   iterations is a *stall*. The stretched arm with the target inside reach along it is
   such a pose: ``E`` is orthogonal to the range of ``J``, so ``J+ E = J^T E = 0`` exactly.
+  (A step is numerically zero when ``max |L_i| <= 1e-14``.)
   On a stall the loop *probes* the neighbourhood: the ``4n`` poses ``q +- delta e_i``
   (``delta`` = ``perturbation`` and ``perturbation / 10``, kept inside the limits). If one
   is better, the solve moves there (recorded in the history as an ordinary step) and goes
@@ -56,6 +58,7 @@ from __future__ import annotations
 
 import cmath
 import math
+import weakref
 from dataclasses import dataclass
 
 import numpy as np
@@ -88,7 +91,7 @@ REASONS = {
     "converged": "|E| < tol: the target is reached",
     "max_iter": "the iteration cap was hit while the error was still decreasing",
     "unreachable": "the error reached a minimum > tol: out of reach (of the chain, or of its limits) from this start",
-    "stalled": "no progress and no minimum: the method got stuck (even after perturbing the joints)",
+    "stalled": "no progress, yet not a minimum of the error: the method got stuck (even after probing around)",
 }
 _REASON_CODES = tuple(REASONS)
 _CONVERGED, _MAX_ITER, _UNREACHABLE, _STALLED = range(4)
@@ -133,7 +136,7 @@ class IKResult:
     success : bool
         ``error < tol``.
     iterations : int
-        Number of steps taken (perturbations included).
+        Number of steps taken (moves to a probe after a stall included).
     error : float
         ``|target - f(q)|`` (with an orientation target, the norm of the position error
         stacked with the weighted orientation error).
@@ -183,9 +186,14 @@ class BatchResult:
 # ---------------------------------------------------------------------------------------
 # Small closed forms: 2 x 2 symmetric eigen-decomposition and solve, batched
 # ---------------------------------------------------------------------------------------
-def _sym2_eig(A):
-    """Eigenvalues ``(l1 >= l2)`` and unit eigenvectors of batched symmetric 2x2 matrices."""
-    a, b, c = A[..., 0, 0], A[..., 0, 1], A[..., 1, 1]
+def _gram2(J):
+    """The entries ``a, b, c`` of ``J J^T = [[a, b], [b, c]]`` for batched 2 x n Jacobians."""
+    J0, J1 = J[..., 0, :], J[..., 1, :]
+    return np.einsum("...n,...n->...", J0, J0), np.einsum("...n,...n->...", J0, J1), np.einsum("...n,...n->...", J1, J1)
+
+
+def _sym2_eig(a, b, c):
+    """Eigenvalues ``(l1 >= l2)`` and the unit eigenvector ``(x, y)`` of ``l1`` of batched ``[[a, b], [b, c]]``."""
     half_tr = 0.5 * (a + c)
     r = np.hypot(0.5 * (a - c), b)
     l1 = half_tr + r
@@ -202,15 +210,6 @@ def _sym2_eig(A):
     x = np.where(iso, 1.0, x / nrm)
     y = np.where(iso, 0.0, y / nrm)
     return l1, l2, x, y
-
-
-def _solve2(A, E):
-    """``A^-1 E`` for batched 2x2 matrices ``A`` (b, 2, 2) and right-hand sides ``E`` (b, 2)."""
-    a, b, c, d = A[..., 0, 0], A[..., 0, 1], A[..., 1, 0], A[..., 1, 1]
-    det = a * d - b * c
-    det = np.where(det == 0.0, np.inf, det)
-    e0, e1 = E[..., 0], E[..., 1]
-    return np.stack([(d * e0 - b * e1) / det, (a * e1 - c * e0) / det], axis=-1)
 
 
 def _JJt(J):
@@ -257,15 +256,14 @@ def _pinv_apply(J, E, rcond, want_sv=False):
     if J.ndim == 2 and m == 2:
         return _pinv2(J, E, rcond, want_sv)
     if m == 2:
-        A = _JJt(J)
-        l1, l2, x, y = _sym2_eig(A)
+        l1, l2, x, y = _sym2_eig(*_gram2(J))
         cut = rcond * rcond * l1
         k1 = (l1 > 0.0) & (l1 >= cut)
         k2 = (l2 > 0.0) & (l2 >= cut)
         a1 = np.where(k1, (x * E[..., 0] + y * E[..., 1]) / np.where(k1, l1, 1.0), 0.0)
         a2 = np.where(k2, (-y * E[..., 0] + x * E[..., 1]) / np.where(k2, l2, 1.0), 0.0)
-        w = np.stack([a1 * x - a2 * y, a1 * y + a2 * x], axis=-1)  # U S^-2 U^T E
-        L = _Jt_y(J, w)  # J^T U S^-2 U^T E = V S^-1 U^T E
+        w0, w1 = a1 * x - a2 * y, a1 * y + a2 * x  # w = U S^-2 U^T E
+        L = J[..., 0, :] * w0[..., None] + J[..., 1, :] * w1[..., None]  # J^T w = V S^-1 U^T E
         s = np.sqrt(np.stack([l1, np.maximum(l2, 0.0)], axis=-1)) if want_sv else None
         return L, s
     U, s, Vt = np.linalg.svd(J, full_matrices=False)
@@ -370,18 +368,21 @@ def dls_step(J, E, *, rcond: float = 1e-3, want_sv: bool = False, damping: float
             half, r = 0.5 * (a + c), math.hypot(0.5 * (a - c), b)
             s = np.sqrt(np.maximum([half + r, half - r], 0.0))
         return J0 * y0 + J1 * y1, s
-    lam2 = damping * np.sum(E * E, axis=-1) + min_damping * min_damping
-    A = _JJt(J)
+    lam2 = damping * np.einsum("...m,...m->...", E, E) + min_damping * min_damping
     m = J.shape[-2]
     s = None
     if m == 2:
-        A = A + lam2[..., None, None] * np.eye(2)
-        y = _solve2(A, E)
+        a, b, c = _gram2(J)
+        a, c = a + lam2, c + lam2
+        det = a * c - b * b
+        e0, e1 = E[..., 0], E[..., 1]
+        y0, y1 = (c * e0 - b * e1) / det, (a * e1 - b * e0) / det
         if want_sv:
-            l1, l2, _, _ = _sym2_eig(_JJt(J))
+            l1, l2, _, _ = _sym2_eig(a - lam2, b, c - lam2)
             s = np.sqrt(np.maximum(np.stack([l1, l2], axis=-1), 0.0))
+        return J[..., 0, :] * y0[..., None] + J[..., 1, :] * y1[..., None], s
     else:
-        A = A + lam2[..., None, None] * np.eye(m)
+        A = _JJt(J) + lam2[..., None, None] * np.eye(m)
         y = np.linalg.solve(A, E[..., None])[..., 0]
         if want_sv:
             s = np.linalg.svd(J, compute_uv=False)
@@ -489,6 +490,22 @@ def _rotation_vector(R):
     return w
 
 
+_FACTS: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()
+
+
+def _chain_facts(chain):
+    """What the loop needs to know of a chain (chains are immutable: computed once per chain)."""
+    facts = _FACTS.get(chain)
+    if facts is None:
+        lim = chain.limits
+        facts = (
+            lim[:, 0], lim[:, 1], bool(np.any(np.isfinite(lim))), all(j.is_revolute for j in chain.joints),
+            [float(np.sign(j.axis[2])) for j in chain.joints],  # 2D: +1 about +z, -1 about -z
+        )
+        _FACTS[chain] = facts
+    return facts
+
+
 class _Problem:
     """Targets (B, d) of one chain, with the optional link point and orientation."""
 
@@ -503,14 +520,9 @@ class _Problem:
         d = chain.dim
         self.m = d + (0 if orientation is None else (1 if d == 2 else 3))
         self.blocks = (slice(0, d),) if orientation is None else (slice(0, d), slice(d, self.m))
-        lim = chain.limits
-        self.lo = lim[:, 0]
-        self.hi = lim[:, 1]
+        self.lo, self.hi, self.has_limits, self.all_revolute, self.sign = _chain_facts(chain)
         if orientation is not None and d == 2:
             self._Jw = orientation_weight * chain.angular_jacobian(np.zeros(chain.n))  # (1, n), constant in 2D
-        self.has_limits = bool(np.any(np.isfinite(lim)))
-        self.all_revolute = all(j.is_revolute for j in chain.joints)
-        self.sign = [float(np.sign(j.axis[2])) for j in chain.joints]  # 2D: +1 about +z, -1 about -z
 
     def point_and_jacobian(self, Q):
         if self.link is None:
@@ -737,9 +749,8 @@ class Method:
     preference: bool = True
     clamped: bool = True
 
-    @property
-    def __doc__(self):  # one line, for comparison tables
-        return self.description
+    def __post_init__(self):
+        object.__setattr__(self, "__doc__", self.description)  # one line, for comparison tables
 
     def __call__(self, chain, target, q0, **kwargs) -> IKResult:
         return solve(chain, target, q0, method=self.name, **kwargs)
@@ -916,7 +927,6 @@ def _run_one(method, problem, q0, cfg):
     n_perturb = 0
     cap = max_step
     L_prev = None
-    norm2_prev = 0.0
     reason = _MAX_ITER
     iterations = 0
     for k in range(cfg.max_iter):
@@ -949,7 +959,7 @@ def _run_one(method, problem, q0, cfg):
         # no oscillation: a step reversing the previous one halves the step cap (see _run)
         if clamps and L_prev is not None:
             dot = float(L @ L_prev)
-            if dot < 0.0 and dot * dot > 0.25 * float(L @ L) * norm2_prev:
+            if dot < 0.0 and dot * dot > 0.25 * float(L @ L) * float(L_prev @ L_prev):
                 cap = 0.5 * min(cap, mx)
                 if mx > cap:
                     L = L * (cap / mx)
@@ -993,7 +1003,6 @@ def _run_one(method, problem, q0, cfg):
                 break
         q, E, J, err = qn, En, Jn, errn
         L_prev = L
-        norm2_prev = float(L @ L)
         iterations = k + 1
         if history is not None:
             clamped = () if locked is None else tuple(int(i) for i in np.flatnonzero(locked))
@@ -1011,145 +1020,157 @@ def _run_one(method, problem, q0, cfg):
 
 
 def _run(method, problem, Q0, cfg):
-    """The shared loop over a batch. Returns (Q, err, iters, reason codes, history or None)."""
+    """The shared loop over a batch (for :func:`solve_many`): the rules of :func:`_run_one`, vectorised.
+
+    Only the rows still running are kept in the working arrays (they are compacted when
+    rows finish), so a finished row costs nothing. Returns (Q, err, iterations, reason codes).
+    """
     B, n = Q0.shape
     lo, hi = problem.lo, problem.hi
     has_limits = cfg.limits and problem.has_limits
-    Q = Q0.copy()
-    E, J = problem.evaluate(Q)
-    err = np.sqrt(np.sum(E * E, axis=1))
-    iters = np.zeros(B, dtype=int)
-    reason = np.full(B, _MAX_ITER)
-    best_q = Q.copy()
-    best_err = err.copy()
-    win_err = err.copy()  # error at the start of the progress window
-    win_k = np.zeros(B, dtype=int)
+    clamps = method.clamped and math.isfinite(cfg.max_step)
+    Q_out = Q0.copy()
+    err_out = np.zeros(B)
+    iters_out = np.zeros(B, dtype=int)
+    reason_out = np.full(B, _MAX_ITER)
+    q = Q0.copy()
+    e, jj = problem.evaluate(q)
+    er = np.sqrt(np.einsum("ij,ij->i", e, e))
+    idx = np.arange(B)  # the rows still running
+    whole = True  # idx is every row, in order
+    best_q, best_err = q.copy(), er.copy()
+    win_err, win_k = er.copy(), np.zeros(B, dtype=int)
     n_perturb = np.zeros(B, dtype=int)
-    cap = np.full(B, cfg.max_step)  # per-row step cap (trust region), at most max_step
+    cap = np.full(B, cfg.max_step)
     L_prev = np.zeros((B, n))
-    history = None
-    want_sv = cfg.record
-    if cfg.record:
-        s0 = None
-        if method.kind == "jacobian":
-            s0 = np.linalg.svd(J[0], compute_uv=False)
-        history = [Step(Q[0].copy(), float(err[0]), np.zeros(n), (), s0)]
-    done = err < cfg.tol
-    reason[done] = _CONVERGED
-    act = np.flatnonzero(~done)
+    it = np.zeros(B, dtype=int)
+    code = np.full(B, _MAX_ITER)  # reason of the running rows once they finish
+
+    def settle(done):
+        """Write the finished rows out; return the mask of rows to keep."""
+        rows = idx[done]
+        conv = code[done] == _CONVERGED
+        use_best = ~conv & (best_err[done] < er[done])
+        Q_out[rows] = np.where(use_best[:, None], best_q[done], q[done])
+        err_out[rows] = np.where(use_best, best_err[done], er[done])
+        iters_out[rows] = it[done]
+        reason_out[rows] = code[done]
+        return ~done
+
+    conv0 = er < cfg.tol
+    if conv0.any():
+        code[conv0] = _CONVERGED
+        keep = settle(conv0)
+        idx, q, e, jj, er = idx[keep], q[keep], e[keep], jj[keep], er[keep]
+        best_q, best_err, win_err, win_k = best_q[keep], best_err[keep], win_err[keep], win_k[keep]
+        n_perturb, cap, L_prev, it, code = n_perturb[keep], cap[keep], L_prev[keep], it[keep], code[keep]
+        whole = False
     for k in range(cfg.max_iter):
-        if act.size == 0:
+        if idx.size == 0:
             break
-        whole = act.size == B
-        rows = None if whole else act
-        q = Q if whole else Q[act]
-        e = E if whole else E[act]
-        jj = J if whole else J[act]
-        er = err if whole else err[act]
-        cp = cap if whole else cap[act]
-        L, locked, s, L_task = _propose(method, problem, cfg, q, e, jj, rows, want_sv, cp)
-        # ---- no oscillation: a step that reverses the previous one halves the row's step cap (a trust
-        # region: the linear model overshot); steps that do not reverse let the cap grow back to max_step
-        Lp = L_prev if whole else L_prev[act]
-        dot = np.sum(L * Lp, axis=1)
-        rev = dot < -0.5 * np.sqrt(np.sum(L * L, axis=1) * np.sum(Lp * Lp, axis=1))
-        if rev.any() and method.clamped:
-            cp = np.where(rev, 0.5 * np.minimum(cp, np.max(np.abs(L), axis=1)), cp)
-            L[rev] = _clamp(L[rev], cp[rev])
-        cp = np.where(rev, cp, np.minimum(cfg.max_step, 2.0 * cp))
+        rows = None if whole else idx
+        L, _, _, L_task = _propose(method, problem, cfg, q, e, jj, rows, False, cap)
+        # ---- no oscillation: a step reversing the previous one halves the row's step cap (see _run_one)
+        mx = np.abs(L).max(axis=1)
+        cp = cap
+        if clamps:
+            dot = np.einsum("ij,ij->i", L, L_prev)
+            rev = dot < 0.0
+            if rev.any():
+                rev &= dot * dot > 0.25 * np.einsum("ij,ij->i", L, L) * np.einsum("ij,ij->i", L_prev, L_prev)
+            if rev.any():
+                cp = np.where(rev, 0.5 * np.minimum(cap, mx), cap)
+                L[rev] = _clamp(L[rev], cp[rev])
+                mx = np.where(rev, np.minimum(mx, cp), mx)
+            cp = np.where(rev, cp, np.minimum(cfg.max_step, 2.0 * cp))
         # ---- stall detection: a zero step, or no progress over the window
-        tiny = np.max(np.abs(L), axis=1) <= cfg.step_atol
-        slow = (k - (win_k if whole else win_k[act]) >= cfg.patience) & (
-            er > (1.0 - cfg.progress_rtol) * (win_err if whole else win_err[act])
-        )
-        # ---- line search: halve steps that increase the error
+        tiny = mx <= cfg.step_atol
+        slow = (k - win_k >= cfg.patience) & (er > (1.0 - cfg.progress_rtol) * win_err)
+        # ---- backtracking: halve steps that increase the error (the preference term goes first)
         qn = q + L
         if has_limits:
             qn = np.clip(qn, lo, hi)
         En, Jn = problem.evaluate(qn, rows)
-        errn = np.sqrt(np.sum(En * En, axis=1))
+        errn = np.sqrt(np.einsum("ij,ij->i", En, En))
         worse = (errn > er) & ~tiny
-        dropped = np.zeros(len(L), dtype=bool)
-        h = 0
-        while h < cfg.max_halvings and worse.any():
-            w = np.flatnonzero(worse)
-            if L_task is not None:  # the preference term goes first, then the step is halved
-                L[w] = np.where(dropped[w, None], 0.5 * L[w], L_task[w])
-                dropped[w] = True
-            else:
-                L[w] *= 0.5
-            qw = q[w] + L[w]
-            if has_limits:
-                qw = np.clip(qw, lo, hi)
-            Ew, Jw = problem.evaluate(qw, w if whole else act[w])
-            qn[w], En[w], Jn[w] = qw, Ew, Jw
-            errn[w] = np.sqrt(np.sum(Ew * Ew, axis=1))
-            worse[w] = errn[w] > er[w]
-            h += 1
+        if worse.any():
+            dropped = np.zeros(len(L), dtype=bool)
+            for _ in range(cfg.max_halvings):
+                w = np.flatnonzero(worse)
+                if L_task is not None:
+                    L[w] = np.where(dropped[w, None], 0.5 * L[w], L_task[w])
+                    dropped[w] = True
+                else:
+                    L[w] *= 0.5
+                qw = q[w] + L[w]
+                if has_limits:
+                    qw = np.clip(qw, lo, hi)
+                Ew, Jw = problem.evaluate(qw, idx[w])
+                qn[w], En[w], Jn[w] = qw, Ew, Jw
+                errn[w] = np.sqrt(np.einsum("ij,ij->i", Ew, Ew))
+                worse[w] = errn[w] > er[w]
+                if not worse.any():
+                    break
         stall = tiny | worse | slow
+        fin = None
         if stall.any():  # probe the neighbourhood of the stalled rows (see the module docstring)
             st = np.flatnonzero(stall)
-            qb, Eb, Jb, eb, better = _probe(problem, cfg, q[st], er[st], act[st])
-            can = better & (n_perturb[act[st]] < cfg.max_perturbations)
+            qb, Eb, Jb, eb, better = _probe(problem, cfg, q[st], er[st], idx[st])
+            can = better & (n_perturb[st] < cfg.max_perturbations)
             pr = st[can]  # move these to their best probe
             if pr.size:
-                ab = act[pr]
                 qn[pr], En[pr], Jn[pr], errn[pr] = qb[can], Eb[can], Jb[can], eb[can]
                 L[pr] = qn[pr] - q[pr]
-                n_perturb[ab] += 1
-                win_k[ab] = k + 1
-                win_err[ab] = errn[pr]
+                n_perturb[pr] += 1
+                win_k[pr] = k + 1
+                win_err[pr] = errn[pr]
+                cp = cp.copy() if cp is cap else cp
                 cp[pr] = cfg.max_step  # a fresh start: the full step cap again
-            fin = st[~can]  # give up on these: keep their pose, do not apply the failed step
-            if fin.size:
-                ab = act[fin]
-                small = _projected_gradient_small(problem, cfg, q[fin], e[fin], jj[fin], er[fin])
-                reason[ab] = np.where(small & ~better[~can], _UNREACHABLE, _STALLED)
-                qn[fin], En[fin], Jn[fin], errn[fin] = q[fin], e[fin], jj[fin], er[fin]
-                L[fin] = 0.0
-                iters[ab] -= 1  # the failed step is not taken (counted back below)
+            give_up = st[~can]  # keep their pose, do not apply the failed step
+            if give_up.size:
+                small = _projected_gradient_small(problem, cfg, q[give_up], e[give_up], jj[give_up], er[give_up])
+                code[give_up] = np.where(small & ~better[~can], _UNREACHABLE, _STALLED)
+                qn[give_up], En[give_up], Jn[give_up], errn[give_up] = q[give_up], e[give_up], jj[give_up], er[give_up]
+                L[give_up] = 0.0
+                it[give_up] -= 1  # the failed step is not taken
+                fin = np.zeros(len(L), dtype=bool)
+                fin[give_up] = True
         # ---- apply
-        if whole:
-            Q, E, J, err = qn, En, Jn, errn
-            iters += 1
-            cap, L_prev = cp, L
-        else:
-            Q[act], E[act], J[act], err[act] = qn, En, Jn, errn
-            iters[act] += 1
-            cap[act], L_prev[act] = cp, L
-        if cfg.record:
-            clamped = () if locked is None else tuple(int(i) for i in np.flatnonzero(locked[0]))
-            sv = None if s is None else np.asarray(s[0]).copy()
-            history.append(Step(Q[0].copy(), float(err[0]), L[0].copy(), clamped, sv))
-        # ---- bookkeeping
-        cur = act
-        better = err[cur] < best_err[cur]
+        q, e, jj, er = qn, En, Jn, errn
+        it += 1
+        cap, L_prev = cp, L
+        better = er < best_err
         if better.any():
-            b = cur[better]
-            best_err[b] = err[b]
-            best_q[b] = Q[b]
-        reset = (k + 1 - win_k[cur]) >= cfg.patience
+            best_err = np.where(better, er, best_err)
+            best_q[better] = q[better]
+        reset = (k + 1 - win_k >= cfg.patience) & ~slow
         if reset.any():
-            r = cur[reset & ~slow]
-            win_k[r] = k + 1
-            win_err[r] = err[r]
-        conv = err[cur] < cfg.tol
-        reason[cur[conv]] = _CONVERGED
-        still = (reason[cur] == _MAX_ITER)
-        act = cur[still]
-    # rows that did not converge return the best pose they saw
-    bad = reason != _CONVERGED
-    if bad.any():
-        Q = Q.copy()
-        use = bad & (best_err < err)
-        Q[use] = best_q[use]
-        err = np.where(use, best_err, err)
-    return Q, err, iters, reason, history
+            win_k = np.where(reset, k + 1, win_k)
+            win_err = np.where(reset, er, win_err)
+        conv = er < cfg.tol
+        code[conv] = _CONVERGED
+        done = conv if fin is None else (conv | fin)
+        if done.any():
+            keep = settle(done)
+            idx, q, e, jj, er = idx[keep], q[keep], e[keep], jj[keep], er[keep]
+            best_q, best_err, win_err, win_k = best_q[keep], best_err[keep], win_err[keep], win_k[keep]
+            n_perturb, cap, L_prev, it, code = n_perturb[keep], cap[keep], L_prev[keep], it[keep], code[keep]
+            whole = False
+    if idx.size:  # still running at max_iter
+        settle(np.ones(idx.size, dtype=bool))
+    return Q_out, err_out, iters_out, reason_out
 
 
 # ---------------------------------------------------------------------------------------
 # Public entry points
 # ---------------------------------------------------------------------------------------
+def _vector(value, n, name):
+    """A finite float vector of length n: arrays that already are one pass through without a copy (never written)."""
+    if type(value) is np.ndarray and value.dtype == np.float64 and value.shape == (n,) and math.isfinite(value.sum()):
+        return value
+    return as_finite(value, name, shape=(n,))
+
+
 def _get_method(method) -> Method:
     if isinstance(method, Method):
         return method
@@ -1170,14 +1191,17 @@ def _prepare(chain, method, *, tol, max_iter, max_step, rcond, limits, q_pref, w
     if not isinstance(chain, Chain):
         raise TypeError(f"chain must be a course.Chain, got {type(chain).__name__}")
     m = _get_method(method)
-    unknown = sorted(set(options) - set(m.options))
+    unknown = sorted(set(options) - set(m.options)) if options else None
     if unknown:
         raise TypeError(
             f"unknown option(s) {unknown} for method {m.name!r}; its options are {list(m.options) or 'none'}"
         )
-    tol = as_scalar(tol, "tol", positive=True)
+    if not (type(tol) is float and 0.0 < tol < math.inf):  # the common case is checked cheaply
+        tol = as_scalar(tol, "tol", positive=True)
     max_iter = m.max_iter if max_iter is None else _check_int(max_iter, "max_iter")
-    if max_step is None:
+    if type(max_step) is float and 0.0 < max_step < math.inf:
+        pass
+    elif max_step is None:
         max_step = np.inf
     else:
         try:
@@ -1186,7 +1210,8 @@ def _prepare(chain, method, *, tol, max_iter, max_step, rcond, limits, q_pref, w
             raise TypeError(f"max_step must be a number or None, got {max_step!r}") from exc
         if np.isnan(max_step) or max_step <= 0:
             raise ValueError(f"max_step must be > 0 (radians, or None for no clamp), got {max_step}")
-    rcond = as_scalar(rcond, "rcond", nonnegative=True)
+    if not (type(rcond) is float and 0.0 <= rcond < math.inf):
+        rcond = as_scalar(rcond, "rcond", nonnegative=True)
     if not isinstance(limits, (bool, np.bool_)):
         raise ValueError(f"limits must be True or False, got {limits!r}")
     n = chain.n
@@ -1220,7 +1245,8 @@ def _prepare(chain, method, *, tol, max_iter, max_step, rcond, limits, q_pref, w
         link = (int(i), s)
         if orientation is not None:
             raise ValueError("orientation applies to the end frame; it cannot be combined with link")
-    ow = as_scalar(orientation_weight, "orientation_weight", positive=True)
+    ow = orientation_weight if orientation is None else as_scalar(orientation_weight, "orientation_weight",
+                                                                  positive=True)
     if orientation is not None:
         if not m.orientation:
             raise ValueError(f"orientation is supported by methods {[k for k, v in METHODS.items() if v.orientation]}, "
@@ -1344,8 +1370,8 @@ def solve(chain, target, q0, method="pinv", *, tol=1e-6, max_iter=None, max_step
     """
     if not isinstance(chain, Chain):
         raise TypeError(f"chain must be a course.Chain, got {type(chain).__name__}")
-    target = as_finite(target, "target", shape=(chain.dim,)).reshape(1, chain.dim)
-    q0 = as_q(q0, chain.n, "q0", batch=False)
+    target = _vector(target, chain.dim, "target").reshape(1, chain.dim)
+    q0 = _vector(q0, chain.n, "q0") if type(q0) is np.ndarray else as_q(q0, chain.n, "q0", batch=False)
     m, cfg, link, orientation, ow = _prepare(
         chain, method, tol=tol, max_iter=max_iter, max_step=max_step, rcond=rcond, limits=limits, q_pref=q_pref,
         weights=weights, link=link, orientation=orientation, orientation_weight=orientation_weight,
@@ -1422,6 +1448,6 @@ def solve_many(chain, targets, q0, method="pinv", *, tol=1e-6, max_iter=None, ma
         z = np.zeros((0, chain.n))
         return BatchResult(z, np.zeros(0, bool), np.zeros(0, int), np.zeros(0), np.zeros(0, dtype=object))
     problem = _make_problem(chain, targets, link, orientation, ow)
-    Q, err, iters, reason, _ = _run(m, problem, q0, cfg)
+    Q, err, iters, reason = _run(m, problem, q0, cfg)
     return BatchResult(q=Q, success=reason == _CONVERGED, iterations=iters, error=err,
                        reason=np.array(_REASON_CODES, dtype=object)[reason])

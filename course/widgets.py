@@ -29,12 +29,14 @@ from __future__ import annotations
 
 import base64
 import io
+import warnings
 
 import numpy as np
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
 from . import plotting
+from .chain import Chain
 from .interaction import DEFAULT_MAX_STEP, DragController2D, DragController3D
 
 __all__ = ["Playground", "Playground3D", "ChainView", "has_interactive_front_end", "HINT"]
@@ -146,6 +148,8 @@ class ChainView:
         canvas.restore_region(self._background)
         for a in self.dynamic:
             if a.get_visible():
+                if hasattr(a, "do_3d_projection"):  # mplot3d projects scatters in Axes3D.draw, not in their draw
+                    a.do_3d_projection()
                 self.ax.draw_artist(a)
         canvas.blit(self.fig.bbox)
 
@@ -159,7 +163,7 @@ class ChainView:
         """Put every dynamic artist where the controller's state says."""
         ctl, chain = self.ctl, self.ctl.chain
         q = ctl.q
-        plotting.update_chain(self.arm, chain, q, on_limit=ctl.on_limit() if ctl.limits else None)
+        plotting.update_chain(self.arm, chain, q, on_limit=ctl.on_limit() if ctl.limits else np.zeros(chain.n, bool))
         plotting.update_target(self.target, ctl.target)
         ghost_on = ctl.q_pref is not None
         for a in self.ghost.values():
@@ -204,6 +208,8 @@ class _PlaygroundBase:
                  settle_iterations=300, limits=True, q_pref=None, weights=None, tol=1e-6, rcond=1e-3,
                  show_singular_values=True, show_manipulability=False, show_workspace=False, figsize=(5.0, 5.0),
                  dpi=100, blit=True, interactive=None, title=None):
+        if not isinstance(chain, Chain):
+            raise TypeError(f"chain must be a course.Chain, got {type(chain).__name__}")
         if chain.dim != self._dim:
             raise ValueError(f"{type(self).__name__} needs a {self._dim}D chain, got a {chain.dim}D chain")
         self.interactive = has_interactive_front_end() if interactive is None else bool(interactive)
@@ -213,8 +219,10 @@ class _PlaygroundBase:
         if self.interactive:
             from ipympl.backend_nbagg import Canvas, FigureManager
 
-            self.canvas = Canvas(self.figure)
-            self._manager = FigureManager(self.canvas, 0)
+            with warnings.catch_warnings():  # ipympl's Toolbar trips a traitlets DeprecationWarning
+                warnings.simplefilter("ignore", DeprecationWarning)
+                self.canvas = Canvas(self.figure)
+                self._manager = FigureManager(self.canvas, 0)
             self.canvas.header_visible = False
             self.canvas.footer_visible = False
             self.canvas.toolbar_visible = "fade-in-fade-out"
@@ -466,8 +474,11 @@ class _PlaygroundBase:
         for cid in self._cids:
             self.canvas.mpl_disconnect(cid)
         if self.controls is not None:
-            self.controls.close_all() if hasattr(self.controls, "close_all") else self.controls.close()
-            self.canvas.close()
+            stack = [self.controls]
+            while stack:  # close this playground's widgets only (Widget.close_all would close every widget)
+                w = stack.pop()
+                stack.extend(getattr(w, "children", ()))
+                w.close()
 
 
 class Playground(_PlaygroundBase):

@@ -148,7 +148,30 @@ def test_find_submissions_and_progress_bar_and_table(zoo_dir):
     assert "ann" in text and "2/3" in text and "timed out" in text
 
 
+def test_huge_outputs_are_dropped_but_check_records_are_kept():
+    from course.grade import _client_class
+    from course.grading import RECORD_MIME
+
+    client = _client_class()(nbformat.v4.new_notebook(), kernel_name="python3")
+    client.max_output, client.clear_before_next_output = 100, False
+
+    def msg(kind, content):
+        return {"msg_type": kind, "header": {"msg_type": kind}, "parent_header": {"msg_id": "m"}, "content": content}
+
+    outs = []
+    for _ in range(5):
+        client.output(outs, msg("stream", {"name": "stdout", "text": "x" * 40}), None, 0)
+    record = {"data": {"text/plain": "[q] 1/1", RECORD_MIME: {"grade_id": "q"}}, "metadata": {}}
+    client.output(outs, msg("display_data", record), None, 0)
+    texts = [o.get("text") for o in outs if o.output_type == "stream"]
+    assert texts[:2] == ["x" * 40] * 2 and "dropped by the grader" in texts[2] and len(texts) == 3
+    assert outs[-1].data[RECORD_MIME] == {"grade_id": "q"}
+
+
 # -- the grader, in kernels: one batch for everything -------------------------------------------------
+
+
+CELL_TIMEOUT = 8  # seconds: each cell of a solution takes well under 1 s; the infinite loop costs this
 
 
 def _digest(paths):
@@ -162,7 +185,7 @@ def graded(tmp_path_factory, zoo_dir):
     originals = sorted(ZOO.glob("*.ipynb")) + SOLUTIONS + EXERCISES
     before = _digest(originals)
     cmd = [sys.executable, "-m", "course.grade", str(ZOO), *map(str, SOLUTIONS), *map(str, EXERCISES),
-           "--out", "out", "--jobs", "2", "--cell-timeout", "4", "--total-timeout", "60", "--progress"]
+           "--out", "out", "--jobs", "2", "--cell-timeout", str(CELL_TIMEOUT), "--total-timeout", "90", "--progress"]
     proc = subprocess.run(cmd, cwd=cwd, capture_output=True, text=True, timeout=600)
     assert proc.returncode == 0, proc.stderr
     results = json.loads((cwd / "out" / "grades.json").read_text())
@@ -217,6 +240,79 @@ def test_result_files_are_complete_and_small(graded):
     assert rows[0].startswith("student,exercise,submission,total,max_total,fk-planar,fk-mixed")
     assert len(rows) == 1 + len(graded["results"]) == 1 + len(ZOO_CASES) + len(SOLUTIONS) + len(EXERCISES)
     assert (out / "grades.json").stat().st_size < 500_000  # the huge outputs were dropped
-    assert "timed out after 4 s" in (out / "feedback" / "infinite_loop.txt").read_text()
+    assert f"timed out after {CELL_TIMEOUT} s" in (out / "feedback" / "infinite_loop.txt").read_text()
     assert "[" in graded["proc"].stderr and f"{len(rows) - 1}/{len(rows) - 1}" in graded["proc"].stderr  # the bar
     assert "kernel_death" in graded["proc"].stdout  # the table
+
+
+# -- every check, in-process: the solution earns everything, wrong answers lose points ----------------
+
+
+def _cells(path):
+    return nbformat.read(path, as_version=4).cells
+
+
+def _run_checks(path, replace=None):
+    """Run a solution notebook's code cells in one namespace; ``replace``: answer grade_id -> source."""
+    import contextlib
+
+    from course.authoring import nbgrader_meta
+
+    ns, results = {"__name__": "__main__"}, {}
+    for cell in _cells(path):
+        if cell.cell_type != "code":
+            continue
+        meta = nbgrader_meta(cell)
+        source = (replace or {}).get(meta.get("grade_id"), cell.source)
+        with contextlib.redirect_stdout(io.StringIO()):
+            exec(compile(source, f"<{meta.get('grade_id')}>", "exec"), ns)
+        if meta.get("grade"):
+            results[meta["grade_id"]] = ns["q"].result
+    return results
+
+
+@pytest.mark.parametrize("path", SOLUTIONS, ids=lambda p: p.stem)
+def test_in_process_the_solution_earns_every_point_and_garbage_earns_none(path):
+    for r in _run_checks(path).values():
+        assert r.status == "passed" and r.points == r.max_points, r.text()
+    answers = {c.metadata["nbgrader"]["grade_id"]: c.source for c in _cells(path) if c.metadata["nbgrader"]["solution"]}
+    garbage = {}
+    for gid, source in answers.items():
+        name = source.split("def ", 1)[1].split("(", 1)[0]
+        garbage[gid] = f"{name} = lambda *args, **kwargs: np.full(1, 7.0)\n"
+    for r in _run_checks(path, garbage).values():
+        assert r.points == 0 and r.status == "failed", r.text()
+        assert all(p.message for p in r.parts), r.text()  # every failed part says why
+
+
+WRONG = {  # plausible mistakes: (notebook, answer cell, old text, new text, question, points at most)
+    "jacobian-prismatic-sign": ("04-jacobian", "jacobian-answer", "J[:, i] = a[:d]", "J[:, i] = -a[:d]", "jacobian", 2),
+    "jacobian-local-axis": ("04-jacobian", "jacobian-answer", "a = R @ np.array(joint.axis)",
+                            "a = np.array(joint.axis)", "jacobian", 2),
+    "pinv-untruncated": ("06-pseudo-inverse-svd", "pinv-answer", "keep = s > max(rcond * (s[0] if s.size else 0.0), 0.0)",
+                         "keep = s > 0", "pinv", 3),
+    "limits-clipped": ("07-joint-limits", "limits-answer", "        out |= leaving\n        J[:, leaving] = 0.0\n",
+                       "        return np.clip(q + L, lo, hi) - q\n", "limits", 3),
+    "ccd-first-to-last": ("09-transpose-and-ccd", "ccd-answer", "reversed(range(arm.n))", "range(arm.n)", "ccd", 3),
+    "transpose-no-alpha": ("09-transpose-and-ccd", "transpose-answer", "(E @ JJtE / denom) * g", "g", "transpose", 1),
+    "drag-depth-zero": ("11-dragging", "drag-answer", "[x + dx, y + dy, z]", "[x + dx, y + dy, 0.5]", "drag", 1),
+    "solver-no-clamp": ("05-iterative-solver", "ik-loop-answer", "L = clamp_step(np.linalg.pinv(chain.jacobian(q)) @ E, max_step)",
+                        "L = np.linalg.pinv(chain.jacobian(q)) @ E", "ik-loop", 3),
+    "two-link-one-elbow": ("02-analytic-solutions", "two-link-answer", "[np.arccos(c2), -np.arccos(c2)]",
+                           "[np.arccos(c2)]", "two-link", 2),
+    "pick-first-not-nearest": ("10-selection", "pick-answer", "(best is None or t < best[1])", "best is None",
+                               "pick", 2),
+    "preference-sign": ("08-null-space-preference", "preference-answer", "(Jp @ J - np.eye(J.shape[1])) @ C",
+                        "(np.eye(J.shape[1]) - Jp @ J) @ C", "preference", 2),
+}
+
+
+@pytest.mark.parametrize("case", sorted(WRONG))
+def test_in_process_plausible_mistakes_lose_points(case):
+    nb_name, gid, old, new, question, at_most = WRONG[case]
+    path = ROOT / "solutions" / f"{nb_name}.ipynb"
+    [source] = [c.source for c in _cells(path) if c.metadata["nbgrader"]["grade_id"] == gid]
+    assert old in source
+    r = _run_checks(path, {gid: source.replace(old, new)})[question]
+    assert r.points <= at_most and r.status in ("partial", "failed"), r.text()
+    assert all(p.message for p in r.parts if not p.passed), r.text()

@@ -1,13 +1,15 @@
 """The HTML rendering of the course (``make html`` = ``tools/build_html.py``) builds and holds real content.
 
-The whole course is built once, with the same command line the Makefile uses, into a
-temporary folder; then every chapter's page is checked for its title and its outputs, and
-every link between pages is followed.
+The whole course is built once, with the same command line the Makefile uses, from a copy
+of the course into a temporary folder (the copy's notebooks/ must come out unchanged); then
+every chapter's page is checked for its title and its outputs, and every link between pages
+is followed.
 """
 
 import html
 import importlib.util
 import re
+import shutil
 import subprocess
 import sys
 from pathlib import Path
@@ -45,12 +47,16 @@ def _h1s(page: str) -> list[str]:
 
 @pytest.fixture(scope="module")
 def site(tmp_path_factory):
+    """Build from a copy of the course (so that nothing else writes there meanwhile) into a temporary folder."""
+    copy = tmp_path_factory.mktemp("course")
+    for folder in ("notebooks", "exercises", "tools"):
+        shutil.copytree(ROOT / folder, copy / folder, ignore=shutil.ignore_patterns(".ipynb_checkpoints"))
     out = tmp_path_factory.mktemp("html")
-    before = _snapshot(NOTEBOOKS)
-    proc = subprocess.run([sys.executable, str(SCRIPT), "--out", str(out), "--jobs", "2"], cwd=ROOT,
-                          capture_output=True, text=True, timeout=900)
+    before = _snapshot(copy / "notebooks")
+    proc = subprocess.run([sys.executable, str(copy / "tools" / SCRIPT.name), "--out", str(out), "--jobs", "2"],
+                          cwd=copy, capture_output=True, text=True, timeout=900)
     assert proc.returncode == 0, f"the HTML build failed:\n{proc.stdout}\n{proc.stderr[-4000:]}"
-    assert _snapshot(NOTEBOOKS) == before, "the HTML build changed files in notebooks/"
+    assert _snapshot(copy / "notebooks") == before, "the HTML build changed files in notebooks/"
     return out
 
 
@@ -64,7 +70,7 @@ def test_chapter_page_has_title_and_rendered_outputs(site, nb_path):
     assert page_path.exists(), f"no page for {nb_path.name}"
     page = page_path.read_text(encoding="utf-8")
     assert _title(nb_path) in _h1s(page), f"{page_path.name}: H1 {_title(nb_path)!r} not found in {_h1s(page)}"
-    outputs = re.findall(r'<div class="jp-OutputArea-output[^"]*"[^>]*>', page)
+    outputs = re.findall(r'<div class="[^"]*\bjp-OutputArea-output\b[^"]*"', page)
     assert outputs, f"{page_path.name}: no executed output at all"
     assert PNG.search(page), f"{page_path.name}: no rendered figure"
 
@@ -87,6 +93,13 @@ def test_every_local_link_between_pages_resolves(site):
             if not (page_path.parent / href).resolve().exists():
                 broken.append(f"{page_path.relative_to(site)} -> {href}")
     assert not broken, "broken links:\n" + "\n".join(broken)
+
+
+def test_build_script_examples_hold():
+    import doctest
+
+    result = doctest.testmod(build_html, optionflags=doctest.NORMALIZE_WHITESPACE)
+    assert result.attempted >= 5 and result.failed == 0
 
 
 def test_links_are_rewritten_to_pages():

@@ -267,6 +267,8 @@ def test_bad_options_name_the_argument(arm):
         DragController2D(arm, q0=[0, 0])
     with pytest.raises(ValueError, match="2D chain"):
         DragController2D(_arm3d())
+    with pytest.raises(TypeError, match="course.Chain"):
+        DragController2D([1.0, 1.0])
 
 
 # ----------------------------------------------------------------------------------------- 3D

@@ -247,6 +247,17 @@ def test_unreachable_in_a_batch():
     np.testing.assert_allclose(out.error[[0, 2]], [1.0, 2.0], atol=1e-4)
 
 
+def test_stalled_when_the_truncated_pseudo_inverse_drops_the_needed_direction():
+    """A target 3e-4 from the base of a folded 2-link arm: the unfolding direction has s_1 < rcond s_0."""
+    arm = planar_chain([0.5, 0.5])
+    t, q0 = [-0.00025872, -0.00015525], [0.8150629, 2.86132226]
+    res = solve(arm, t, q0)  # rcond = 1e-3, the lecture's truncation
+    assert (res.success, res.reason) == (False, "stalled")
+    assert np.all(np.diff(res.errors) <= 0.0)
+    assert solve(arm, t, q0, rcond=1e-5).success  # keep that direction: it converges
+    assert solve(arm, t, q0, method="dls").success  # damping instead of truncation
+
+
 # --- singular starts -------------------------------------------------------------------------------
 def test_singular_start_gives_exactly_zero_lecture_steps():
     chain = planar_chain([0.5, 0.3, 0.2])

@@ -220,3 +220,42 @@ def test_playground3d_drag_a_link_with_json_messages():
     assert not np.array_equal(ctl.q, q0) and ctl.q[3] == q0[3]
     assert ctl.readout().error < TOL
     pg.close()
+
+
+def test_close_closes_only_this_playground(arm):
+    import ipywidgets as W
+
+    other = W.Label("another widget")
+    pg = Playground(arm, interactive=True)
+    pg.close()
+    assert pg.canvas.comm is None and pg._controls["method"].comm is None
+    assert other.comm is not None  # not Widget.close_all()
+    other.close()
+
+
+def test_joints_on_a_limit_turn_red_and_back(arm):
+    pg = Playground(arm, q0=[0.4, 0.5, 0.3], interactive=True)
+    pg.canvas.send = lambda content, buffers=None: None
+    red = (0.8392156862745098, 0.15294117647058825, 0.1568627450980392, 1.0)
+    pg.controller.set_q([2.5, 0.5, 0.3])  # joint 1 on its upper limit
+    colors = [tuple(c) for c in pg.view.arm["joints"].get_facecolors()]
+    assert colors[0] == red and colors[1] != red
+    arcs = pg.view.arcs
+    assert tuple(arcs[0].get_edgecolor()) == red and tuple(arcs[1].get_edgecolor()) != red
+    pg._controls["limits"].value = False
+    colors = [tuple(c) for c in pg.view.arm["joints"].get_facecolors()]
+    assert red not in colors and not arcs[0].get_visible()
+    pg.close()
+
+
+def test_a_blitted_3d_frame_matches_a_full_redraw():
+    """mplot3d projects scatters during Axes3D.draw: the blit must re-project them (joints, target)."""
+    pg = Playground3D(_arm3d(), q0=[0.3, -0.6, 0.8, 0.2], interactive=True)
+    pg.canvas.send = lambda content, buffers=None: None
+    pg.controller.set_q([0.5, -0.8, 0.9, 0.3])  # blits
+    blitted = np.asarray(pg.canvas.buffer_rgba()).copy()
+    FigureCanvasAgg.draw(pg.canvas)
+    full = np.asarray(pg.canvas.buffer_rgba()).copy()
+    differ = np.any(blitted != full, axis=2).sum()
+    assert differ < 300, f"{differ} pixels differ"  # only where depth sorting orders overlapping markers differently
+    pg.close()

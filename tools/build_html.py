@@ -78,6 +78,55 @@ def rewrite_links(text: str, *, from_exercises: bool = False) -> str:
     return _LINK.sub(repl, text)
 
 
+def flatten_widgets(nb) -> None:
+    """Make widget outputs readable without a kernel or a widget library: static outputs only.
+
+    Interactive outputs (``interact`` sliders, ipympl canvases, playgrounds) live in widget
+    models. A widget view whose ``Output`` widgets captured outputs (the figure an ``interact``
+    drew) is replaced by those outputs; then the widget state is dropped, so that the exporter
+    shows every other view's static fallback (an ipympl figure's image, a playground's image)
+    instead of an empty placeholder that needs JavaScript from the network.
+
+    >>> import nbformat
+    >>> view = {"output_type": "display_data", "metadata": {},
+    ...         "data": {"application/vnd.jupyter.widget-view+json": {"model_id": "box"}, "text/plain": "VBox()"}}
+    >>> nb = nbformat.v4.new_notebook(cells=[nbformat.v4.new_code_cell("interact(f)", outputs=[view])])
+    >>> drawn = {"output_type": "stream", "name": "stdout", "text": "drawn"}
+    >>> nb.metadata["widgets"] = {"application/vnd.jupyter.widget-state+json": {"state": {
+    ...     "box": {"model_name": "VBoxModel", "state": {"children": ["IPY_MODEL_out"]}},
+    ...     "out": {"model_name": "OutputModel", "state": {"outputs": [drawn]}}}}}
+    >>> flatten_widgets(nb)
+    >>> [o.get("text") for o in nb.cells[0].outputs], "widgets" in nb.metadata
+    (['drawn'], False)
+    """
+    import nbformat
+
+    state = nb.metadata.get("widgets", {}).get("application/vnd.jupyter.widget-state+json", {}).get("state", {})
+
+    def captured(model_id, seen):
+        model = state.get(model_id)
+        if model is None or model_id in seen:
+            return []
+        seen.add(model_id)
+        if model.get("model_name") == "OutputModel":
+            return list(model.get("state", {}).get("outputs", []))
+        children = model.get("state", {}).get("children", [])
+        refs = [c[len("IPY_MODEL_"):] for c in children if isinstance(c, str) and c.startswith("IPY_MODEL_")]
+        return [out for ref in refs for out in captured(ref, seen)]
+
+    for cell in nb.cells:
+        if cell.cell_type != "code":
+            continue
+        outputs = []
+        for out in cell.outputs:
+            view = out.get("data", {}).get("application/vnd.jupyter.widget-view+json", {})
+            inner = captured(view["model_id"], set()) if view.get("model_id") else []
+            # a view with captured outputs is replaced by them (its own fallback is a repr like "interactive(...)")
+            outputs.extend([nbformat.from_dict(o) for o in inner] if inner else [out])
+        cell.outputs = outputs
+    nb.metadata.pop("widgets", None)
+
+
 def _render(page: Page, timeout: int) -> Page:
     """Execute (if asked) and export one notebook; runs in a worker process."""
     import nbformat
@@ -88,11 +137,10 @@ def _render(page: Page, timeout: int) -> Page:
     start = time.perf_counter()
     if page.execute:
         resources = {"metadata": {"path": str(page.source.parent)}}
-        client = NotebookClient(nb, timeout=timeout, kernel_name="python3", resources=resources,
-                                store_widget_state=False)
+        client = NotebookClient(nb, timeout=timeout, kernel_name="python3", resources=resources)
         client.execute()
     seconds = time.perf_counter() - start
-    nb.metadata.pop("widgets", None)  # the static fallback (an image) is what a reader sees
+    flatten_widgets(nb)
     body, _ = HTMLExporter(template_name="lab").from_notebook_node(nb)
     body = rewrite_links(body, from_exercises=page.source.parent.name == "exercises")
     page.target.parent.mkdir(parents=True, exist_ok=True)

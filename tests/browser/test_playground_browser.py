@@ -105,14 +105,20 @@ def _settled(locator, page, pattern, *, quiet_ms=600, timeout_s=30.0):
     return pattern.search(last), last
 
 
-def _drag(page, box, start_px, end_px):
-    """Press at start, MOVES moves spaced MOVE_GAP_MS to end, release: real mouse events."""
-    x0, y0 = box["x"] + start_px[0], box["y"] + start_px[1]
-    x1, y1 = box["x"] + end_px[0], box["y"] + end_px[1]
-    page.mouse.move(x0, y0)
+def _drag(page, canvas, start_px, end_px):
+    """Press at start, MOVES moves spaced MOVE_GAP_MS to end, release: real mouse events.
+
+    Positions are relative to the canvas, whose box is read again after the press: the press
+    makes the cell active and JupyterLab may scroll it a few pixels.
+    """
+    box = canvas.bounding_box()
+    page.mouse.move(box["x"] + start_px[0], box["y"] + start_px[1])
     page.wait_for_timeout(150)
     page.mouse.down()
-    page.wait_for_timeout(100)
+    page.wait_for_timeout(150)
+    box = canvas.bounding_box()
+    x0, y0 = box["x"] + start_px[0], box["y"] + start_px[1]
+    x1, y1 = box["x"] + end_px[0], box["y"] + end_px[1]
     t_moves = []
     for k in range(1, MOVES + 1):
         page.mouse.move(x0 + (x1 - x0) * k / MOVES, y0 + (y1 - y0) * k / MOVES)
@@ -175,7 +181,7 @@ def test_drag_link_and_target_in_jupyterlab(lab, page, capsys):
     before = regions([start, end])
     page.evaluate("window.__course.frames.length = 0; window.__course.moves.length = 0; "
                   "window.__course.labels.length = 0")
-    t_link = _drag(page, box, start, end)
+    t_link = _drag(page, top, start, end)
     m, text = _settled(readout, page, LINK_RE)
     frames_link = page.evaluate("window.__course.frames.slice()")
     labels_link = page.evaluate("window.__course.labels.slice()")
@@ -197,7 +203,7 @@ def test_drag_link_and_target_in_jupyterlab(lab, page, capsys):
     before = regions([start, end])
     page.evaluate("window.__course.frames.length = 0; window.__course.moves.length = 0; "
                   "window.__course.labels.length = 0")
-    t_target = _drag(page, box, start, end)
+    t_target = _drag(page, top, start, end)
     m, text = _settled(readout, page, TARGET_RE)
     frames_target = page.evaluate("window.__course.frames.slice()")
     labels_target = page.evaluate("window.__course.labels.slice()")
