@@ -3,8 +3,8 @@
 Usage: ``python tools/nbstore.py notebooks/05-iterative-solver.ipynb [...]``
 
 Cells marked ``# NBVAL_CHECK_OUTPUT`` (or tagged ``nbval-check-output``) keep their fresh
-outputs; every other cell is stripped, as the style guide asks. Execution counts are
-cleared. The file is replaced atomically, only after the whole notebook ran without error.
+outputs; every other cell is stripped, as the style guide asks. Checked cells are numbered 1, 2, ...
+(nbval needs an execution count on a cell whose output it compares); the others have none. The file is replaced atomically, only after the whole notebook ran without error.
 """
 
 from __future__ import annotations
@@ -27,15 +27,19 @@ def store(path: Path, timeout: int = 300) -> None:
     resources = {"metadata": {"path": str(path.parent)}}
     client = NotebookClient(nb, timeout=timeout, kernel_name="python3", resources=resources)
     client.execute()
+    count = 0
     for cell in nb.cells:
         if cell.cell_type != "code":
             continue
-        cell.execution_count = None
         if is_checked(cell):
+            # nbval refuses a stored output on a cell with no execution count ("unrun reference cell").
+            count += 1
+            cell.execution_count = count
             for out in cell.outputs:
                 if "execution_count" in out:
-                    out["execution_count"] = None
+                    out["execution_count"] = count
         else:
+            cell.execution_count = None
             cell.outputs = []
     nb.metadata.pop("widgets", None)
     fd, tmp = tempfile.mkstemp(dir=path.parent, suffix=".ipynb.tmp")
