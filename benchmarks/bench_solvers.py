@@ -20,7 +20,7 @@ in the same run:
 
 Single solves are timed target by target with the solvers interleaved (each target runs
 every solver in turn), so that background load affects them alike; batched solves are run
-three times, interleaved, and the best time kept. ``record_history=False`` everywhere. One
+five times, interleaved, and the best time kept. ``record_history=False`` everywhere. One
 extra row, ``solve dls, max_step=None``, drops the lecture's 2-degree clamp (the damping
 alone bounds the steps) to show what the clamp costs in iterations.
 
@@ -237,7 +237,7 @@ def main(argv=None):
         n_ikpy = min(B, {2: 100, 3: 100, 7: 50, 20: 20}.get(N, 10))
         if args.quick:
             n_ikpy = min(n_ikpy, 20)
-        rows, batch = bench_N(N, B, n_ikpy, methods, repeat=1 if args.quick else 3)
+        rows, batch = bench_N(N, B, n_ikpy, methods, repeat=1 if args.quick else 5)
         plain = rows[0]["median"]
         ikpy = next((r["median"] for r in rows if r["name"].startswith("ikpy")), None)
         for r in rows:

@@ -161,7 +161,9 @@ def merge(source, submission):
         if gid in src_cells and gid not in placed:
             placed[gid] = len(cells)
             cells.append(from_source(gid, c))
-        elif gid not in src_cells and c.get("cell_type") in ("code", "markdown"):
+        elif gid in src_cells and not nbgrader_meta(src_cells[gid]).get("solution"):
+            continue  # a copy of a locked or check cell: the source's one is already in
+        elif c.get("cell_type") in ("code", "markdown"):  # an added cell, or a copy of an answer cell
             extra = nbformat.v4.new_code_cell(c.get("source", "")) if c.get("cell_type") == "code" \
                 else nbformat.v4.new_markdown_cell(c.get("source", ""))
             extra.metadata["course_extra"] = True

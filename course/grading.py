@@ -49,6 +49,7 @@ import inspect
 import sys
 import time
 import types
+import warnings
 from collections.abc import Callable, Iterable
 from dataclasses import asdict, dataclass, field
 
@@ -59,6 +60,7 @@ __all__ = [
     "Question",
     "QuestionResult",
     "PartResult",
+    "Points",
     "CheckFailed",
     "fail",
     "expect",
@@ -458,7 +460,13 @@ class Question:
     def run(self) -> QuestionResult:
         """Run every part and return the result (without displaying it)."""
         start = time.perf_counter()
-        result = self._run()
+        with warnings.catch_warnings(record=True) as caught, np.errstate(all="ignore"):
+            warnings.simplefilter("always")
+            result = self._run()  # warnings kept off stderr (nbgrader gives 0 to a cell writing there)
+        if caught and result.status != "passed":
+            first = caught[0]
+            result.message = (result.message + "; " if result.message else "") + \
+                f"warning raised: {first.category.__name__}: {first.message}"
         result.seconds = round(time.perf_counter() - start, 3)
         self.result = result
         return result
@@ -537,8 +545,13 @@ class Question:
                      "question asks you to write: 0 points. Write it with numpy instead.")
         return r
 
-    def report(self) -> None:
-        """Run the parts, then display the feedback and the record for the grader."""
+    def report(self) -> Points:
+        """Run the parts, display the feedback and the record for the grader; return the points.
+
+        Ending a check cell with ``q.report()`` makes the points its value: nbgrader's
+        autograder takes a grade cell whose result is a number as partial credit, so the same
+        notebooks grade the same under nbgrader (where the record is ignored).
+        """
         result = self.run()
         data = {"text/plain": result.text(), RECORD_MIME: result.record()}
         shell = None
@@ -554,3 +567,15 @@ class Question:
             display(data, raw=True)
         else:
             print(result.text())
+        return Points(result.points)
+
+
+class Points(float):
+    """The points of a question, shown as a plain number (what nbgrader reads as partial credit).
+
+    >>> Points(2.0)
+    2.0
+    """
+
+    def __repr__(self) -> str:
+        return repr(float(self))

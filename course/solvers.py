@@ -606,6 +606,14 @@ def ccd_sweep(problem, Q, rows, *, max_step, limits):
     accordingly before the next joint: the frames of the joints before ``i`` do not depend
     on ``q_i``, so one forward kinematics per sweep is exact. With ``link=(i, s)`` the swept
     point is that of link ``i`` and joints after ``i`` stay still.
+
+    Examples
+    --------
+    >>> from course import planar_chain
+    >>> arm = planar_chain([1.0, 1.0])
+    >>> res = solve(arm, [0.0, 1.5], [0.3, 0.3], method="ccd")
+    >>> res.success, float(np.abs(res.history[1].step).max()) <= np.deg2rad(2) + 1e-12
+    (True, True)
     """
     chain = problem.chain
     n = problem.n
@@ -676,8 +684,17 @@ def fabrik_sweep(problem, Q, rows, *, max_step, limits):
     the line to its old position at its link's distance; backward: put the base back and
     walk out again. The new joint angles are read off the new positions (the change is
     wrapped to (-pi, pi]). For planar chains of revolute joints; with limits on, the
-    angles are clipped to the limits (FABRIK itself knows no limits). ``max_step`` is
-    applied by the shared loop.
+    angles are clipped to the limits (FABRIK itself knows no limits). The lecture's
+    ``max_step`` clamp is not applied to it: a FABRIK iteration is not a step along a
+    direction of the linear model, and scaling it down is not a descent step.
+
+    Examples
+    --------
+    >>> from course import planar_chain
+    >>> arm = planar_chain([0.1] * 10)
+    >>> res = solve(arm, [0.3, 0.5], np.zeros(10) + 0.1, method="fabrik")
+    >>> res.success, res.iterations <= 5
+    (True, True)
     """
     chain = problem.chain
     n = problem.n
@@ -737,6 +754,12 @@ class Method:
     (``step(problem, Q, rows, max_step=..., limits=...) -> L``, limits inside the sweep).
     Calling a method solves: ``METHODS["dls"](chain, target, q0)`` is
     ``solve(chain, target, q0, method="dls")``.
+
+    >>> METHODS["dls"].description
+    'Damped least squares (Levenberg-Marquardt), lambda^2 = |E|^2/2 + 1e-6'
+    >>> from course import planar_chain
+    >>> METHODS["transpose"](planar_chain([1.0, 1.0]), [0.5, 1.2], [0.2, 0.3]).success
+    True
     """
 
     name: str

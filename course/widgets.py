@@ -425,28 +425,33 @@ class _PlaygroundBase:
             self._syncing = False
 
     def pixel_info(self) -> dict:
-        """Where things are on the canvas, in CSS pixels from its top-left corner (2D playgrounds).
+        """Where things are on the canvas, in CSS pixels from its top-left corner, as last drawn.
 
-        ``affine`` is the 2 x 3 matrix taking world ``(x, y, 1)`` to those pixels; ``end``,
-        ``target`` and ``links`` (the middle of each link) are already mapped. For tests
-        that drive the figure with a real mouse.
+        ``end``, ``target`` and ``links`` (the middle of each link); ``empty``, a point of the
+        axes away from the arm; ``size`` of the canvas; for 2D playgrounds also ``affine``,
+        the 2 x 3 matrix taking world ``(x, y, 1)`` to those pixels. For tests that drive
+        the figure with a real mouse.
         """
-        if self.chain.dim != 2:
-            raise ValueError("pixel_info is for 2D playgrounds")
         ratio = float(getattr(self.canvas, "device_pixel_ratio", 1.0) or 1.0)
-        A = np.asarray(self.ax.transData.get_affine().get_matrix(), dtype=float)
         height = self.figure.bbox.height
-        flip = np.array([[1.0, 0.0, 0.0], [0.0, -1.0, height], [0.0, 0.0, 1.0]]) / ratio
-        M = (flip @ A)[:2]
-        M[:, 2] = (flip @ A)[:2, 2]
-
-        def px(p):
-            return [float(v) for v in M @ np.append(p, 1.0)]
-
         P = self.controller.joint_positions
-        return {"affine": M.tolist(), "end": px(P[-1]), "target": px(self.controller.target),
-                "links": [px((P[i] + P[i + 1]) / 2) for i in range(self.chain.n)],
+        points = np.vstack([P[-1], self.controller.target, (P[:-1] + P[1:]) / 2])
+        if self.chain.dim == 2:
+            display = np.asarray(self.ax.transData.transform(points))
+        else:
+            from .picking import axes3d_camera, project
+
+            display = np.array([project(p, *axes3d_camera(self.ax))[:2] for p in points])
+        css = np.c_[display[:, 0], height - display[:, 1]] / ratio
+        b = self.ax.bbox
+        info = {"end": css[0].tolist(), "target": css[1].tolist(), "links": css[2:].tolist(),
+                "empty": [(b.x0 + 0.08 * b.width) / ratio, (height - b.y0 - 0.08 * b.height) / ratio],
                 "size": [self.figure.bbox.width / ratio, height / ratio]}
+        if self.chain.dim == 2:
+            A = np.asarray(self.ax.transData.get_affine().get_matrix(), dtype=float)
+            flip = np.array([[1.0, 0.0, 0.0], [0.0, -1.0, height]]) / ratio
+            info["affine"] = (flip @ A).tolist()
+        return info
 
     # -- display --------------------------------------------------------------------------------
     def png(self) -> bytes:

@@ -132,6 +132,17 @@ def test_merge_takes_checks_from_the_source_and_answers_from_the_student(zoo_dir
     assert "BEGIN HIDDEN TESTS" in by_id["fk-planar"].source  # the real check, with hidden tests
     assert "trans2(length, 0.0) @ rot2(angle)" in by_id["fk-planar-answer"].source  # the student's answer
     assert any(c.source == "helper = 1" for c in nb.cells)
+    gids = [c.metadata.get("nbgrader", {}).get("grade_id") for c in sub.cells]
+    k = gids.index("fk-planar-answer")
+    copy = nbformat.from_dict(json.loads(json.dumps(sub.cells[k])))  # a copy of the first answer cell
+    copy.source = "def end_frame(lengths, q):\n    return 'second version'\n"
+    check_copy = nbformat.from_dict(json.loads(json.dumps(sub.cells[gids.index("fk-planar")])))
+    sub.cells.insert(k + 1, copy)
+    sub.cells.append(check_copy)
+    nb, _ = merge(src, sub)
+    sources = [c.source for c in nb.cells]
+    assert sources.index(copy.source) < sources.index(by_id["fk-planar"].source)  # runs before the check
+    assert sum("Question(\"fk-planar\"" in x for x in sources) == 1  # the copied check cell is dropped
 
 
 def test_find_submissions_and_progress_bar_and_table(zoo_dir):

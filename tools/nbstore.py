@@ -4,7 +4,8 @@ Usage: ``python tools/nbstore.py notebooks/05-iterative-solver.ipynb [...]``
 
 Cells marked ``# NBVAL_CHECK_OUTPUT`` (or tagged ``nbval-check-output``) keep their fresh
 outputs; every other cell is stripped, as the style guide asks. Checked cells are numbered 1, 2, ...
-(nbval needs an execution count on a cell whose output it compares); the others have none. The file is replaced atomically, only after the whole notebook ran without error.
+(nbval needs an execution count on a cell whose output it compares); the others have none.
+The file is replaced atomically, only after the whole notebook ran without error.
 """
 
 from __future__ import annotations
