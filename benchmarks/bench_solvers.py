@@ -18,7 +18,8 @@ in the same run:
   ``chain.inverse_kinematics(target, initial_position=...)`` with its defaults (scipy
   least_squares). It is slow, so only a subset of the targets is timed (printed).
 
-Single solves are timed target by target with the solvers interleaved (each target runs
+Times are CPU time of this process (``time.process_time``), which other programs running
+on the machine disturb much less than wall time. Single solves are timed target by target with the solvers interleaved (each target runs
 every solver in turn), so that background load affects them alike; batched solves are run
 five times, interleaved, and the best time kept. ``record_history=False`` everywhere. One
 extra row, ``solve dls, max_step=None``, drops the lecture's 2-degree clamp (the damping
@@ -41,6 +42,7 @@ import numpy as np
 from course import METHODS, planar_chain, solve, solve_many
 
 NS = (2, 3, 7, 20, 50)
+clock = time.process_time  # CPU time of this process: robust to other processes sharing the machine
 TOL = 1e-6
 MAX_STEP = np.deg2rad(2.0)
 DAMPING, MIN_DAMPING = 0.5, 1e-3  # the defaults of course.solvers.dls_step
@@ -179,9 +181,9 @@ def bench_N(N, B, n_ikpy, methods, repeat=3):
     out = {name: ([], [], []) for name in solvers}
     for b in range(B):  # interleaved: every solver on this target, in turn
         for name, fn in solvers.items():
-            t0 = time.perf_counter()
+            t0 = clock()
             q, it = fn(targets[b], q0[b])
-            dt = time.perf_counter() - t0
+            dt = clock() - t0
             out[name][0].append(dt)
             out[name][1].append(q)
             out[name][2].append(it)
@@ -190,9 +192,9 @@ def bench_N(N, B, n_ikpy, methods, repeat=3):
     if ik is not None and n_ikpy:
         ts, qs = [], []
         for b in range(n_ikpy):
-            t0 = time.perf_counter()
+            t0 = clock()
             q, _ = ik(targets[b], q0[b])
-            ts.append(time.perf_counter() - t0)
+            ts.append(clock() - t0)
             qs.append(q)
         rows.append(stats(f"ikpy ({n_ikpy} targets)", ts, qs, [-1] * n_ikpy, arm, targets[:n_ikpy]))
     # batched: each timed `repeat` times, interleaved, best time kept
@@ -206,9 +208,9 @@ def bench_N(N, B, n_ikpy, methods, repeat=3):
     results = {}
     for _ in range(repeat):
         for name, fn in batched.items():
-            t0 = time.perf_counter()
+            t0 = clock()
             results[name] = fn()
-            best[name] = min(best[name], time.perf_counter() - t0)
+            best[name] = min(best[name], clock() - t0)
     batch = [stats(name, [best[name] / B] * B, *results[name], arm, targets) for name in batched]
     return rows, batch
 

@@ -210,8 +210,13 @@ def validate_source(nb, name: str = "notebook") -> list[str]:
                 seen[gid] = i
             if meta.get("grade") and not (isinstance(meta.get("points"), (int, float)) and meta["points"] > 0):
                 problems.append(f"{where}: a grade cell needs points > 0")
-            if meta.get("grade") and cell.cell_type == "code" and gid and f'"{gid}"' not in cell.source:
-                problems.append(f"{where}: the check cell should build Question({gid!r}, ...)")
+            if meta.get("grade") and cell.cell_type == "code" and gid:
+                m = re.search(rf'Question\(\s*"{re.escape(gid)}"\s*,\s*points\s*=\s*([0-9.]+)', cell.source)
+                if m is None:
+                    problems.append(f"{where}: the check cell should build Question({gid!r}, points=...)")
+                elif float(m.group(1)) != float(meta.get("points", 0)):
+                    problems.append(f"{where}: Question({gid!r}, points={m.group(1)}) but the cell metadata says "
+                                    f"points={meta.get('points')}")
     return problems
 
 
@@ -280,7 +285,8 @@ def generate(solutions: Path = ROOT / "solutions", exercises: Path = ROOT / "exe
 
 def main(argv: list[str] | None = None) -> int:
     """Command line entry point; returns the exit status."""
-    parser = argparse.ArgumentParser(prog="python -m course.authoring", description=__doc__.split("\n\n")[0])
+    parser = argparse.ArgumentParser(prog="python -m course.authoring",
+                                     description="Generate exercises/ (student notebooks) from solutions/.")
     parser.add_argument("--check", action="store_true", help="exit 1 if exercises/ is out of date; write nothing")
     parser.add_argument("--solutions", type=Path, default=ROOT / "solutions", help="source folder")
     parser.add_argument("--exercises", type=Path, default=ROOT / "exercises", help="generated folder")

@@ -611,7 +611,10 @@ def main(argv: list[str] | None = None) -> int:
     argv = sys.argv[1:] if argv is None else argv
     if argv[:1] == ["--worker"]:
         return _worker_main(argv[1])
-    p = argparse.ArgumentParser(prog="python -m course.grade", description=__doc__.split("\n\n")[0])
+    p = argparse.ArgumentParser(
+        prog="python -m course.grade",
+        description="Grade submitted exercise notebooks, each in a fresh kernel on a temporary copy; "
+                    "write grades.csv, grades.json and feedback/<student>.txt under --out.")
     p.add_argument("paths", nargs="+", help="submitted notebooks, or folders of them")
     p.add_argument("--out", type=Path, default=Path("grades"), help="folder for the results (default: grades/)")
     p.add_argument("--jobs", "-j", type=int, default=1, help="submissions graded in parallel")

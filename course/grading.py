@@ -256,6 +256,10 @@ def forbidden_names(func: Callable, forbid: Iterable[str]) -> list[str]:
             targets[path] = None
     found: set[str] = set()
     seen: set[int] = set()
+    for path, target in targets.items():  # the answer IS the implementation (an alias, a partial)
+        if target is not None and any(obj is target for obj in (func, getattr(func, "func", None),
+                                                                  getattr(func, "__wrapped__", None))):
+            found.add(path)
 
     def visit(f):
         f = inspect.unwrap(f) if callable(f) else f
@@ -439,15 +443,17 @@ class Question:
         def call(*args, **kwargs):
             call.count += 1
             text = _call_text(name, args, kwargs)
-            args = [a.copy() if isinstance(a, np.ndarray) else a for a in args]
             try:
                 with tripwire:
                     out = func(*args, **kwargs)
             except NotImplementedError as exc:
-                raise _NotImplemented() from exc
-            except (KeyboardInterrupt, SystemExit):
+                tb = exc.__traceback__
+                while tb.tb_next is not None:
+                    tb = tb.tb_next
+                raise _NotImplemented(tb.tb_frame.f_code.co_name) from exc
+            except KeyboardInterrupt:
                 raise
-            except Exception as exc:  # the student's code failed
+            except (Exception, SystemExit) as exc:  # the student's code failed (or called sys.exit)
                 raise _StudentError(exc, text) from exc
             if tripwire.hit:
                 raise _Forbidden(tripwire.hit)
@@ -498,10 +504,13 @@ class Question:
             calls_before = wrapped.count
             try:
                 check(wrapped)
-            except _NotImplemented:
+            except _NotImplemented as exc:
                 r.parts = []
                 r.status = "not implemented"
+                where = exc.args[0] if exc.args else self.answer
                 r.message = f"`{self.answer}` is not implemented yet (it raises NotImplementedError)"
+                if where not in (self.answer, "<lambda>", "call"):
+                    r.message = f"`{self.answer}` calls `{where}`, which is not implemented yet (NotImplementedError)"
                 return r
             except _Forbidden as exc:
                 return self._forbidden(r, exc.path)

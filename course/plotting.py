@@ -427,8 +427,8 @@ def _box_edges(lo, hi):
     return primitive_outline(SimpleNamespace(kind="box", lo=np.asarray(lo), hi=np.asarray(hi)))
 
 
-def draw_scene(ax, root, *, camera=None, highlight=(), bounds: int | None = None, color: str = SCENE_COLOR,
-               highlight_color: str = TARGET_COLOR, linewidth: float = 1.0) -> list:
+def draw_scene(ax, root, *, camera=None, highlight=(), subtree: bool = True, bounds: int | None = None,
+               color: str = SCENE_COLOR, highlight_color: str = TARGET_COLOR, linewidth: float = 1.0) -> list:
     """Draw a :class:`course.picking.Node` scene as outlines, in world coordinates or as a camera sees it.
 
     Parameters
@@ -440,8 +440,8 @@ def draw_scene(ax, root, *, camera=None, highlight=(), bounds: int | None = None
         Draw what this camera sees, in window pixels (y from the bottom), with
         :func:`course.camera.project`; every drawn point must lie in front of the eye.
     highlight : tuple or sequence of tuples
-        Paths of node names (as ``Hit.path``); those nodes and everything below them are
-        drawn in ``highlight_color``, thicker.
+        Paths of node names (as ``Hit.path`` or ``HitRecord.names``); those nodes are drawn in
+        ``highlight_color``, thicker, and everything below them too unless ``subtree`` is False.
     bounds : int, optional
         Also draw, dashed, the bounding box of every node at this depth (1: the root's children)
         as :func:`course.picking.pick` tests it (``node.bounds``, in the parent's coordinates, placed in the world).
@@ -471,7 +471,7 @@ def draw_scene(ax, root, *, camera=None, highlight=(), bounds: int | None = None
 
     artists = []
     for path, W, node in root.walk():
-        on = any(path[: len(h)] == h for h in paths)
+        on = any((path[: len(h)] if subtree else path) == h for h in paths)
         style = dict(color=highlight_color if on else color, lw=2.0 * linewidth if on else linewidth)
         for prim in node.primitives:
             for line in primitive_outline(prim):

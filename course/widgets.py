@@ -74,6 +74,26 @@ def has_interactive_front_end() -> bool:
     return True
 
 
+def _ipympl_classes():
+    """ipympl's Canvas and FigureManager, imported without switching the user's backend.
+
+    Importing ipympl calls ``matplotlib.use("module://ipympl.backend_nbagg")``; a playground
+    built with ``interactive=True`` under another backend must not change what
+    ``plt.figure()`` gives afterwards.
+    """
+    import matplotlib
+
+    before = matplotlib.rcParams._get("backend")  # without resolving (or switching) it
+    from ipympl.backend_nbagg import Canvas, FigureManager
+
+    if matplotlib.rcParams._get("backend") != before:
+        if isinstance(before, str):
+            matplotlib.use(before)  # also switches pyplot back if it was switched
+        else:  # still "auto": nothing had chosen a backend yet
+            matplotlib.rcParams._set("backend", before)
+    return Canvas, FigureManager
+
+
 class ChainView:
     """The artists of a playground, updated in place after every controller change.
 
@@ -217,8 +237,7 @@ class _PlaygroundBase:
         self.show_singular_values = bool(show_singular_values)
         self.figure = Figure(figsize=figsize, dpi=dpi, layout="tight")
         if self.interactive:
-            from ipympl.backend_nbagg import Canvas, FigureManager
-
+            Canvas, FigureManager = _ipympl_classes()
             with warnings.catch_warnings():  # ipympl's Toolbar trips a traitlets DeprecationWarning
                 warnings.simplefilter("ignore", DeprecationWarning)
                 self.canvas = Canvas(self.figure)

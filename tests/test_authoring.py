@@ -86,8 +86,9 @@ def test_validate_source_finds_broken_metadata():
     nb.cells[2].metadata["nbgrader"]["points"] = 0
     nb.cells[0].metadata["nbgrader"]["solution"] = False
     del nb.metadata["course"]
+    nb.cells[2].source = nb.cells[2].source.replace("points=2", "points=5")
     problems = "\n".join(validate_source(nb, "tiny"))
-    assert "already used" in problems and "points > 0" in problems
+    assert "already used" in problems and "points > 0" in problems and "metadata says points=0" in problems
     assert "nbgrader.solution is not true" in problems and "course.exercise" in problems
 
 

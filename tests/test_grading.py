@@ -46,9 +46,11 @@ def _question(func, forbid=(), **kw):
     return q
 
 
-def test_points_are_earned_per_part_with_specific_messages():
+def test_points_are_earned_per_part_with_specific_messages(capsys):
     r = _question(lambda x: x * 2).run()
     assert (r.points, r.status) == (3, "passed")
+    points = _question(lambda x: x * 2 if np.ndim(x) == 0 else x).report()  # outside IPython: printed
+    assert repr(points) == "1.0" and "[demo] 1/3 points" in capsys.readouterr().out  # nbgrader's partial credit
     r = _question(lambda x: x * 2 if np.ndim(x) == 0 else x).run()
     assert (r.points, r.status) == (1, "partial")
     assert r.parts[1].message == "f([1, 2]) differs at index 0: expected [2.0, 4.0], got [1.0, 2.0]"
@@ -60,6 +62,11 @@ def test_not_implemented_and_missing_give_zero_without_raising():
 
     r = _question(stub).run()
     assert (r.points, r.status) == (0, "not implemented") and "not implemented" in r.message
+    def helper(x):
+        raise NotImplementedError
+
+    r = _question(lambda x: helper(x)).run()
+    assert r.status == "not implemented" and "calls `helper`, which is not implemented" in r.message
     r = _question(None).run()
     assert (r.points, r.status) == (0, "missing") and "`f` is not defined" in r.message
 
@@ -70,6 +77,22 @@ def test_student_exceptions_name_the_call_and_check_bugs_are_not_blamed_on_the_s
 
     r = _question(bad).run()
     assert r.points == 0 and "your function raised ValueError: no when called as f(2.0)" in r.parts[0].message
+    r = _question(lambda x: sys.exit(3)).run()
+    assert r.points == 0 and "your function raised SystemExit: 3" in r.parts[0].message
+
+    def mutates(x):
+        x *= 0
+        return 2 * x
+
+    q = Question("mut", points=1, answer="f", namespace={"f": mutates})
+
+    @q.part(1, "leaves its argument alone")
+    def _(f):
+        v = np.ones(2)
+        f(v)
+        expect_close(v, [1, 1], "the argument after the call")
+
+    assert "differs" in q.run().parts[0].message  # the checks see what the student's code did to the input
     q = Question("bug", points=1, answer="f", namespace={"f": abs})
 
     @q.part(1, "buggy check")
@@ -110,6 +133,10 @@ def test_calls_into_the_package_implementation_are_flagged_statically_and_at_run
 
     assert forbidden_names(through_a_helper, ["numpy.linalg.pinv"]) == ["numpy.linalg.pinv"]
     assert forbidden_names(lambda x: 2 * x, ["numpy.linalg.pinv"]) == []
+    import functools
+
+    assert forbidden_names(np.linalg.pinv, ["numpy.linalg.pinv"]) == ["numpy.linalg.pinv"]  # truncated_pinv = np.linalg.pinv
+    assert forbidden_names(functools.partial(np.linalg.pinv, rcond=1e-3), ["numpy.linalg.pinv"]) == ["numpy.linalg.pinv"]
 
 
 @pytest.fixture(scope="module")
@@ -297,7 +324,8 @@ def test_in_process_the_solution_earns_every_point_and_garbage_earns_none(path):
 
 
 WRONG = {  # plausible mistakes: (notebook, answer cell, old text, new text, question, points at most)
-    "jacobian-prismatic-sign": ("04-jacobian", "jacobian-answer", "J[:, i] = a[:d]", "J[:, i] = -a[:d]", "jacobian", 2),
+    "jacobian-prismatic-sign": ("04-jacobian", "jacobian-answer", "J[:, i] = a[:d]", "J[:, i] = -a[:d]", "jacobian", 2,
+                                "column 2 (prismatic) of your Jacobian differs from finite differences at q = ["),
     "jacobian-local-axis": ("04-jacobian", "jacobian-answer", "a = R @ np.array(joint.axis)",
                             "a = np.array(joint.axis)", "jacobian", 2),
     "pinv-untruncated": ("06-pseudo-inverse-svd", "pinv-answer", "keep = s > max(rcond * (s[0] if s.size else 0.0), 0.0)",
@@ -320,10 +348,11 @@ WRONG = {  # plausible mistakes: (notebook, answer cell, old text, new text, que
 
 @pytest.mark.parametrize("case", sorted(WRONG))
 def test_in_process_plausible_mistakes_lose_points(case):
-    nb_name, gid, old, new, question, at_most = WRONG[case]
+    nb_name, gid, old, new, question, at_most, *message = WRONG[case]
     path = ROOT / "solutions" / f"{nb_name}.ipynb"
     [source] = [c.source for c in _cells(path) if c.metadata["nbgrader"]["grade_id"] == gid]
     assert old in source
     r = _run_checks(path, {gid: source.replace(old, new)})[question]
     assert r.points <= at_most and r.status in ("partial", "failed"), r.text()
     assert all(p.message for p in r.parts if not p.passed), r.text()
+    assert not message or message[0] in r.text(), r.text()

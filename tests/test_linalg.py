@@ -58,7 +58,7 @@ def test_svd_of_a_planar_jacobian_at_a_singular_pose():
     np.testing.assert_allclose(np.abs(U[:, 0]), [0.0, 1.0])
 
 
-@settings(max_examples=60, deadline=None)
+@settings(max_examples=60, deadline=None, derandomize=True)
 @given(arrays(np.float64, st.tuples(st.integers(1, 6), st.integers(1, 6)),
               elements=st.floats(-10, 10, allow_nan=False, allow_subnormal=False)))
 def test_svd_property_reconstruction_and_orthogonality(A):

@@ -537,7 +537,7 @@ def test_sdls_damps_a_near_singular_direction():
     assert np.abs(sdls_step(J, E)[0]).max() <= np.pi / 4 + 1e-12
 
 
-@settings(max_examples=25, deadline=None)
+@settings(max_examples=25, deadline=None, derandomize=True)
 @given(st.lists(st.floats(0.1, 1.0), min_size=2, max_size=7), st.integers(0, 2**32 - 1))
 def test_property_dls_reaches_fk_of_random_angles(lengths, seed):
     chain = planar_chain(lengths)

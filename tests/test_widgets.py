@@ -1,5 +1,7 @@
 """The playground widgets without a browser: static fallback, controls, blitting, ipympl's JSON messages."""
 
+import importlib.util
+
 import matplotlib
 
 matplotlib.use("Agg")
@@ -12,8 +14,9 @@ from course import Chain, Joint, planar_chain  # noqa: E402
 from course.solvers import METHODS  # noqa: E402
 from course.widgets import HINT, Playground, Playground3D, has_interactive_front_end  # noqa: E402
 
-pytest.importorskip("ipympl")
-pytest.importorskip("ipywidgets")
+if importlib.util.find_spec("ipympl") is None or importlib.util.find_spec("ipywidgets") is None:
+    pytest.skip("the interactive widgets need ipympl and ipywidgets (pip install -e '.[lab]')",
+                allow_module_level=True)
 
 TOL = 1e-4
 
@@ -259,3 +262,10 @@ def test_a_blitted_3d_frame_matches_a_full_redraw():
     differ = np.any(blitted != full, axis=2).sum()
     assert differ < 300, f"{differ} pixels differ"  # only where depth sorting orders overlapping markers differently
     pg.close()
+
+
+def test_an_interactive_playground_leaves_the_backend_alone(arm):
+    """Importing ipympl switches matplotlib's backend; the playground puts the user's back."""
+    before = matplotlib.get_backend()
+    Playground(arm, interactive=True).close()
+    assert matplotlib.get_backend() == before and before.lower() == "agg"

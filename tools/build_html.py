@@ -18,6 +18,7 @@ committed.
 from __future__ import annotations
 
 import argparse
+import asyncio
 import html
 import re
 import sys
@@ -138,7 +139,7 @@ def _render(page: Page, timeout: int) -> Page:
     if page.execute:
         resources = {"metadata": {"path": str(page.source.parent)}}
         client = NotebookClient(nb, timeout=timeout, kernel_name="python3", resources=resources)
-        client.execute()
+        asyncio.run(client.async_execute())  # a fresh event loop per notebook: no task left over between them
     seconds = time.perf_counter() - start
     flatten_widgets(nb)
     body, _ = HTMLExporter(template_name="lab").from_notebook_node(nb)

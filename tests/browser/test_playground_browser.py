@@ -238,3 +238,71 @@ def test_drag_link_and_target_in_jupyterlab(lab, page, capsys):
     if path:
         with open(path, "w") as f:
             json.dump({"moves": MOVES, "gap_ms": MOVE_GAP_MS, "rows": rows}, f, indent=1)
+
+
+def _run_all(lab, page, notebook):
+    page.goto(lab.notebook_url(notebook))
+    page.locator(".jp-StatusBar-TextItem", has_text=re.compile(r"\| Idle")).first.wait_for(timeout=TIMEOUT_MS)
+    page.locator(".lm-MenuBar-itemLabel", has_text=re.compile(r"^Run$")).first.click()
+    page.locator('.lm-Menu-item[data-command="runmenu:run-all"]').click()
+
+
+def _printed(page, marker, previous=None, timeout_s=60.0):
+    """The JSON a cell printed after ``marker`` (a different one than ``previous``)."""
+    out = page.locator(".jp-OutputArea-output", has_text=marker).first
+    out.wait_for(timeout=TIMEOUT_MS)
+    for _ in range(int(timeout_s * 10)):
+        text = out.inner_text()
+        if marker in text and text != previous:
+            return json.loads(text.split(marker, 1)[1].strip()), text
+        page.wait_for_timeout(100)
+    raise AssertionError(f"no new output after {marker}")
+
+
+LINK3D_RE = re.compile(rf"link (\d+) at {NUMBER} \({NUMBER}, {NUMBER}, {NUMBER}\) \|.* error {NUMBER}")
+
+
+def test_playground3d_drag_a_link_rotate_and_pick_again(lab, page):
+    """3D: a link follows the mouse; a drag on empty space rotates the view; picking then still works."""
+    _run_all(lab, page, "playground3d_fixture.ipynb")
+    figure = page.locator(".jupyter-matplotlib").first
+    figure.wait_for(timeout=TIMEOUT_MS)
+    readout = page.locator(".course-readout").first
+    readout.wait_for(timeout=TIMEOUT_MS)
+    info, printed = _printed(page, "PIXELS3D")
+    image, top = figure.locator("canvas").nth(0), figure.locator("canvas").nth(1)
+    page.wait_for_function("c => c.width > 0", arg=image.element_handle(), timeout=TIMEOUT_MS)
+    page.wait_for_timeout(500)
+
+    def snapshot():
+        return np.asarray(page.evaluate(REGIONS_JS, [image.element_handle(), [[info["size"][0] / 2,
+                                                                               info["size"][1] / 2]], 120])[0])
+
+    # pull the middle of link 3 (three joints before it: any nearby point is reachable)
+    start = np.round(info["links"][2])
+    before = snapshot()
+    _drag(page, top, start, start + np.array([-15.0, -12.0]))
+    m, text = _settled(readout, page, LINK3D_RE)
+    assert m.group(1) == "3" and float(m.group(6)) < 1e-3, text
+    moved = snapshot()
+    assert _changed(before, moved) > 0.5, "the canvas did not change where the arm moved"
+
+    # rotate the view: a drag on empty space is mplot3d's rotation, not a pick
+    _drag(page, top, np.round(info["empty"]), np.round(info["empty"]) + np.array([90.0, 0.0]))
+    page.wait_for_timeout(1000)
+    assert readout.inner_text() == text  # nothing was grabbed
+    rotated = snapshot()
+    assert _changed(moved, rotated) > 2.0, "the view did not rotate"
+
+    # ask the kernel where the links are now, then pick link 4 under the mouse in the new view
+    cell = page.locator(".jp-CodeCell", has=page.locator(".jp-InputArea", has_text="PIXELS3D")).first
+    cell.locator(".jp-InputArea-editor").click()
+    page.keyboard.press("Control+Enter")  # run in place: no new cell, no scrolling
+    info2, _ = _printed(page, "PIXELS3D", previous=printed)
+    top.scroll_into_view_if_needed()
+    page.wait_for_timeout(300)
+    assert np.linalg.norm(np.subtract(info2["links"][3], info["links"][3])) > 3  # the view changed
+    start = np.round(info2["links"][3])
+    _drag(page, top, start, start + np.array([10.0, 8.0]))
+    m, text = _settled(readout, page, LINK3D_RE)
+    assert m.group(1) == "4" and float(m.group(6)) < 1e-3, text
