@@ -15,7 +15,7 @@ Batches come first: ``Q`` of shape ``(B, n)`` gives end points ``(B, d)`` and Ja
 array([1., 1.])
 >>> arm.jacobian([0.0, np.pi / 2]).round(12)
 array([[-1., -1.],
-       [ 2.,  1.]])
+       [ 1.,  0.]])
 """
 
 from __future__ import annotations

@@ -188,8 +188,8 @@ def null_space_projector(J, J_pinv=None, *, rcond: float = 1e-3) -> np.ndarray:
     >>> N
     array([[-0.5,  0.5],
            [ 0.5, -0.5]])
-    >>> J @ N @ np.array([3.0, -7.0])
-    array([0.])
+    >>> bool(np.allclose(J @ N @ np.array([3.0, -7.0]), 0.0))
+    True
     """
     J = _as_matrix(J, "J", batch=True)
     if J_pinv is None:

@@ -284,15 +284,22 @@ def test_playground3d_drag_a_link_rotate_and_pick_again(lab, page):
     _drag(page, top, start, start + np.array([-15.0, -12.0]))
     m, text = _settled(readout, page, LINK3D_RE)
     assert m.group(1) == "3" and float(m.group(6)) < 1e-3, text
-    moved = snapshot()
+    for _ in range(50):
+        moved = snapshot()
+        if _changed(before, moved) > 0.5:
+            break
+        page.wait_for_timeout(100)
     assert _changed(before, moved) > 0.5, "the canvas did not change where the arm moved"
 
     # rotate the view: a drag on empty space is mplot3d's rotation, not a pick
     _drag(page, top, np.round(info["empty"]), np.round(info["empty"]) + np.array([90.0, 0.0]))
-    page.wait_for_timeout(1000)
-    assert readout.inner_text() == text  # nothing was grabbed
-    rotated = snapshot()
+    for _ in range(100):  # full redraws, slower than blits: poll for up to 10 s
+        rotated = snapshot()
+        if _changed(moved, rotated) > 2.0:
+            break
+        page.wait_for_timeout(100)
     assert _changed(moved, rotated) > 2.0, "the view did not rotate"
+    assert readout.inner_text() == text  # nothing was grabbed
 
     # ask the kernel where the links are now, then pick link 4 under the mouse in the new view
     cell = page.locator(".jp-CodeCell", has=page.locator(".jp-InputArea", has_text="PIXELS3D")).first
