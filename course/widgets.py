@@ -273,6 +273,8 @@ class _PlaygroundBase:
 
     # -- overridden by the 3D playground --------------------------------------------------------
     _dim = 2
+    _usage = ("Drag the target (red cross) or any link; click empty space to move the target there. "
+              "FK mode: one slider per joint.")
 
     def _make_controller(self, chain, q0, target, **options):
         return DragController2D(chain, q0, target, axes=self.ax, **options)
@@ -320,7 +322,7 @@ class _PlaygroundBase:
         full = W.Layout(width="auto")
         self._readout_label = W.Label(layout=W.Layout(width="100%"))
         self._readout_label.add_class("course-readout")
-        self._message = W.Label()
+        self._message = W.Label(self._usage)
         self._message.add_class("course-hint")
         method = W.Dropdown(options=list(METHODS), value=ctl.method, description="method", layout=full)
         step = W.FloatSlider(value=float(np.degrees(ctl.max_step)), min=0.1, max=30.0, step=0.1,
@@ -345,7 +347,6 @@ class _PlaygroundBase:
 
         def on_method(change):
             ctl.method = change["new"]
-            self._message.value = ""
             if not self._iterations_set:  # follow the method's own default until the user sets it
                 self._syncing = True
                 its.value = ctl.iterations
@@ -548,6 +549,8 @@ class Playground3D(_PlaygroundBase):
 
     _dim = 3
     _projection = "3d"
+    _usage = ("Drag the target (red cross) or any link, parallel to the screen; drag empty space to rotate "
+              "the view. FK mode: one slider per joint.")
 
     def _make_controller(self, chain, q0, target, **options):
         return DragController3D(chain, q0, target, axes=self.ax, **options)

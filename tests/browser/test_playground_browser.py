@@ -140,6 +140,17 @@ def _latencies(moves, events):
     return out
 
 
+def _settle_pixels(page, read, before, *, threshold=15, timeout_s=10.0):
+    """Read the regions until every one changed by more than ``threshold`` (frames may trail the readout)."""
+    after = read()
+    for _ in range(int(timeout_s * 10)):
+        if all(_changed(b, a) > threshold for b, a in zip(before, after, strict=True)):
+            break
+        page.wait_for_timeout(100)
+        after = read()
+    return after
+
+
 def _changed(before, after):
     """Mean absolute RGB change of a square of pixels (0..255)."""
     a = np.asarray(before, dtype=float).reshape(-1, 4)[:, :3]
@@ -190,7 +201,7 @@ def test_drag_link_and_target_in_jupyterlab(lab, page, capsys):
     pulled = np.array([float(m.group(3)), float(m.group(4))])
     # the pulled point is under the mouse: within the press's distance to the link plus pixel rounding
     assert np.linalg.norm(_pixel(affine, pulled) - end) < 3.0, (text, _pixel(affine, pulled), end)
-    after = regions([start, end])
+    after = _settle_pixels(page, lambda: regions([start, end]), before)
     assert _changed(before[0], after[0]) > 15, "the arm did not leave where the link was"
     assert _changed(before[1], after[1]) > 15, "the arm was not drawn where the link was pulled"
 
@@ -211,7 +222,7 @@ def test_drag_link_and_target_in_jupyterlab(lab, page, capsys):
     arm_end = np.array([float(m.group(3)), float(m.group(4))])
     assert np.linalg.norm(_pixel(affine, target) - end) < 3.0, (text, _pixel(affine, target), end)  # under the mouse
     np.testing.assert_allclose(arm_end, target, atol=1e-3, err_msg=text)  # and the arm got there
-    after = regions([start, end])
+    after = _settle_pixels(page, lambda: regions([start, end]), before)
     assert _changed(before[0], after[0]) > 15, "the end of the arm did not move away"
     assert _changed(before[1], after[1]) > 15, "the end of the arm was not drawn at the new place"
 
