@@ -136,9 +136,11 @@ def stats(times):
 def kernel_tables(events):
     print(f"kernel side: one motion event (solve from the previous pose + artist updates + blit), Agg canvas, "
           f"{events} events around a circle, default iterations per event (25; 5 sweeps for ccd/fabrik); ms. "
-          f"'lag' = median distance end point -> mouse after each event, in units of the reach 2.3")
-    print("| links | method | blit median | blit p90 | blit max | full-redraw median | solve-only median | lag |")
-    print("|---|---|---|---|---|---|---|---|")
+          f"'lag' = median distance end point -> mouse after each event, in units of the reach 2.3; "
+          f"'fast' = the same circle in 16 events (each a jump of ~0.1 reach, the iteration cap is used)")
+    print("| links | method | blit median | blit p90 | blit max | full-redraw median | solve-only median | lag "
+          "| fast median | fast max | fast lag |")
+    print("|---|---|---|---|---|---|---|---|---|---|---|")
     for n in (3, 7, 20):
         chain, q0 = arm(n)
         for method in METHODS:
@@ -146,8 +148,10 @@ def kernel_tables(events):
             b = stats(times)
             f = stats(time_motion(chain, q0, method, max(20, events // 5), blit=False)[0])
             s = stats(time_motion(chain, q0, method, events, view=False)[0])
+            fast, fast_lag = time_motion(chain, q0, method, 16)
             print(f"| {n} | {method} | {b[0]:.2f} | {b[1]:.2f} | {b[2]:.2f} | {f[0]:.2f} | {s[0]:.2f} | "
-                  f"{statistics.median(lag) / chain.reach:.1e} |")
+                  f"{statistics.median(lag) / chain.reach:.1e} | {statistics.median(fast):.2f} | {max(fast):.2f} | "
+                  f"{statistics.median(fast_lag) / chain.reach:.1e} |")
     print()
     print("ipympl canvas (what the kernel does per browser mousemove, including the PNG frame encoding), pinv")
     print("| links | median | p90 | max |")
@@ -176,11 +180,11 @@ def browser_tables():
     first = rows["1"]
     print(f"browser (JupyterLab 4 + headless Chromium, kernel and browser on this machine): mousemove -> next "
           f"canvas frame, 7-link Playground, pinv, {first['moves']} moves {first['gap_ms']} ms apart, ms")
-    print("| redraw | drag | moves | frame median | frame worst | readout median | readout worst |")
-    print("|---|---|---|---|---|---|---|")
+    print("| redraw | drag | moves | frames drawn | frame median | frame worst | readout median | readout worst |")
+    print("|---|---|---|---|---|---|---|---|")
     for blit, data in rows.items():
         for r in data["rows"]:
-            print(f"| {'blit' if blit == '1' else 'full draw'} | {r['drag']} | {r['moves']} | "
+            print(f"| {'blit' if blit == '1' else 'full draw'} | {r['drag']} | {r['moves']} | {r['frames']} | "
                   f"{r['frame_median_ms']:.0f} | {r['frame_worst_ms']:.0f} | {r['label_median_ms']:.0f} | "
                   f"{r['label_worst_ms']:.0f} |")
 

@@ -90,7 +90,9 @@ class Lab:
         self.url, self.token, self.root, self.log, self.proc = url, token, root, log, proc
 
     def notebook_url(self, name: str) -> str:
-        return f"{self.url}/lab/tree/{name}?token={self.token}"
+        """The notebook alone in a fresh workspace of its own (no tabs restored from another test)."""
+        workspace = "t" + os.urandom(4).hex()
+        return f"{self.url}/lab/workspaces/{workspace}/tree/{name}?reset&token={self.token}"
 
     def log_tail(self, n: int = 40) -> str:
         try:

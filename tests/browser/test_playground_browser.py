@@ -20,7 +20,9 @@ pytestmark = pytest.mark.browser
 
 NOTEBOOK = "playground_fixture.ipynb"
 MOVES = 12          # mouse moves per drag (>= 10)
-MOVE_GAP_MS = 60    # > ipympl's 33 ms mousemove throttle, so no move is dropped
+# > ipympl's 33 ms mousemove throttle, so no move is dropped; and longer than a frame takes,
+# so "the next frame after a move" is the frame of that move, not a late one of the move before
+MOVE_GAP_MS = int(os.environ.get("COURSE_LATENCY_GAP_MS", "150"))
 TIMEOUT_MS = 90_000
 
 # Timestamps in the page: mouse moves over a figure, image frames drawn on a figure's
@@ -129,6 +131,12 @@ def _drag(page, canvas, start_px, end_px):
     return t_moves
 
 
+def _page_moves(page, fallback):
+    """The drag's mousemove times as the page's listener saw them (the last MOVES), else the driver's."""
+    seen = page.evaluate("window.__course.moves.slice()")
+    return seen[-MOVES:] if len(seen) >= MOVES else fallback
+
+
 def _latencies(moves, events):
     """For each mouse move, the time to the first later event (frame drawn / label changed), ms."""
     out = []
@@ -194,6 +202,7 @@ def test_drag_link_and_target_in_jupyterlab(lab, page, capsys):
                   "window.__course.labels.length = 0")
     t_link = _drag(page, top, start, end)
     m, text = _settled(readout, page, LINK_RE)
+    t_link = _page_moves(page, t_link)
     frames_link = page.evaluate("window.__course.frames.slice()")
     labels_link = page.evaluate("window.__course.labels.slice()")
     assert m.group(1) == "3", text
@@ -216,6 +225,7 @@ def test_drag_link_and_target_in_jupyterlab(lab, page, capsys):
                   "window.__course.labels.length = 0")
     t_target = _drag(page, top, start, end)
     m, text = _settled(readout, page, TARGET_RE)
+    t_target = _page_moves(page, t_target)
     frames_target = page.evaluate("window.__course.frames.slice()")
     labels_target = page.evaluate("window.__course.labels.slice()")
     target = np.array([float(m.group(1)), float(m.group(2))])
@@ -233,15 +243,15 @@ def test_drag_link_and_target_in_jupyterlab(lab, page, capsys):
         lf = _latencies(moves, frames)
         ll = _latencies(moves, labels)
         assert len(lf) >= MOVES - 1, f"{name}: only {len(lf)} frames followed {len(moves)} moves"
-        rows.append({"drag": name, "moves": len(moves), "frames": len(lf),
+        rows.append({"drag": name, "moves": len(moves), "frames": len(frames),
                      "frame_median_ms": statistics.median(lf), "frame_worst_ms": max(lf),
                      "label_median_ms": statistics.median(ll) if ll else float("nan"),
                      "label_worst_ms": max(ll) if ll else float("nan")})
     table = ["", "browser: mousemove -> next canvas frame / readout change, 7-link Playground (pinv), "
              f"{MOVES} moves {MOVE_GAP_MS} ms apart",
-             "| drag | moves | frame median ms | frame worst ms | label median ms | label worst ms |",
-             "|---|---|---|---|---|---|"]
-    table += [f"| {r['drag']} | {r['moves']} | {r['frame_median_ms']:.0f} | {r['frame_worst_ms']:.0f} | "
+             "| drag | moves | frames | frame median ms | frame worst ms | label median ms | label worst ms |",
+             "|---|---|---|---|---|---|---|"]
+    table += [f"| {r['drag']} | {r['moves']} | {r['frames']} | {r['frame_median_ms']:.0f} | {r['frame_worst_ms']:.0f} | "
               f"{r['label_median_ms']:.0f} | {r['label_worst_ms']:.0f} |" for r in rows]
     with capsys.disabled():
         print("\n".join(table))
