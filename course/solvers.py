@@ -32,7 +32,12 @@ What the loop adds to the lecture, each documented where it is done:
   such a pose: ``E`` is orthogonal to the range of ``J``, so ``J+ E = J^T E = 0`` exactly.
   (A step is numerically zero when ``max |L_i| <= 1e-14``.)
   On a stall the loop *probes* the neighbourhood: the ``4n`` poses ``q +- delta e_i``
-  (``delta`` = ``perturbation`` and ``perturbation / 10``, kept inside the limits). If one
+  (``delta`` = ``perturbation`` and ``perturbation / 10``, kept inside the limits), and the
+  four poses ``q +- delta v`` along the direction ``v`` of most negative curvature of
+  ``|E|^2 / 2`` (the eigenvector of its Hessian, from finite differences of ``J^T E``). A
+  stretched arm with the target inward along it is a saddle, not a minimum: every single
+  joint moved alone takes the end further away, but folding the elbow (several joints
+  together, along ``v``) brings it closer, to second order, so the error stays monotone. If one
   is better, the solve moves there (recorded in the history as an ordinary step) and goes
   on, at most ``max_perturbations`` times; this is deterministic (no random numbers) and
   keeps the error monotone. If no probe is better, the pose is a minimum of ``|E|``: the
@@ -901,22 +906,43 @@ def _projected_gradient_small(problem, cfg, Q, E, J, err):
     return np.linalg.norm(g, axis=-1) <= cfg.unreachable_rtol * scale + 1e-300
 
 
+def _most_negative_curvature(problem, q, rows, h: float = 1e-5):
+    """Unit direction ``(k, n)`` of most negative curvature of ``|E|^2 / 2`` at each pose, or 0 where none.
+
+    The Hessian is the central difference of the gradient ``-J^T E`` (``2n`` evaluations a pose).
+    """
+    k, n = q.shape
+    steps = np.concatenate([np.eye(n) * h, -np.eye(n) * h])  # (2n, n)
+    P = (q[:, None, :] + steps[None]).reshape(-1, n)
+    E, J = problem.evaluate(P, np.repeat(rows, 2 * n))
+    G = -np.einsum("bmn,bm->bn", J, E).reshape(k, 2, n, n)  # gradient at q + h e_i and q - h e_i
+    H = (G[:, 0] - G[:, 1]) / (2.0 * h)
+    w, V = np.linalg.eigh(0.5 * (H + np.swapaxes(H, 1, 2)))
+    scale = np.maximum(np.abs(w).max(axis=1), 1e-300)
+    has = w[:, 0] < -1e-6 * scale
+    return np.where(has[:, None], V[:, :, 0], 0.0)
+
+
 def _probe(problem, cfg, q, err, rows):
-    """Look around stalled poses: ``q +- delta e_i`` for every joint and ``delta`` in (perturbation, perturbation/10).
+    """Look around stalled poses: ``q +- delta e_i`` for every joint, and ``q +- delta v`` along the most
+    negative curvature, for ``delta`` in (perturbation, perturbation/10).
 
     ``q (k, n)`` with errors ``err (k,)`` for target rows ``rows (k,)``. Returns the best
     probe of each row ``(q, E, J, err)`` and whether it is better than the row's pose.
     """
     k, n = q.shape
     d = cfg.perturbation
-    moves = np.concatenate([np.eye(n) * d, -np.eye(n) * d, np.eye(n) * (0.1 * d), -np.eye(n) * (0.1 * d)])
-    P = (q[:, None, :] + moves[None]).reshape(-1, n)  # (k * 4n, n)
+    axes = np.concatenate([np.eye(n) * d, -np.eye(n) * d, np.eye(n) * (0.1 * d), -np.eye(n) * (0.1 * d)])
+    v = _most_negative_curvature(problem, q, rows)  # (k, n), zero where there is none
+    bent = np.stack([v * d, -v * d, v * (0.1 * d), -v * (0.1 * d)], axis=1)  # (k, 4, n)
+    moves = np.concatenate([np.broadcast_to(axes, (k,) + axes.shape), bent], axis=1)  # (k, 4n + 4, n)
+    P = (q[:, None, :] + moves).reshape(-1, n)
     if cfg.limits and problem.has_limits:
         P = np.clip(P, problem.lo, problem.hi)
-    Ep, Jp = problem.evaluate(P, np.repeat(rows, len(moves)))
-    ep = np.sqrt(np.sum(Ep * Ep, axis=1)).reshape(k, len(moves))
+    Ep, Jp = problem.evaluate(P, np.repeat(rows, moves.shape[1]))
+    ep = np.sqrt(np.sum(Ep * Ep, axis=1)).reshape(k, moves.shape[1])
     best = np.argmin(ep, axis=1)
-    pick = np.arange(k) * len(moves) + best
+    pick = np.arange(k) * moves.shape[1] + best
     be = ep[np.arange(k), best]
     return P[pick], Ep[pick], Jp[pick], be, be < err * (1.0 - 1e-12)
 

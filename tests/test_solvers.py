@@ -273,9 +273,10 @@ def test_singular_start_gives_exactly_zero_lecture_steps():
 
 @pytest.mark.parametrize("method", ALL)
 def test_singular_start_does_not_stall(method):
-    cases = [([0.5, 0.3, 0.2], 0.6), ([1.0, 1.0], 0.5), ([0.25] * 4, -0.3)]
-    if method == "fabrik":  # FABRIK folds a 2-link arm onto a target on its line: a known weakness
-        cases = [c for c in cases if len(c[0]) > 2]
+    # the target further than |l1 - l2| along the arm makes the stretched pose a saddle where every
+    # single joint moved alone increases the error (e.g. [1, 1] with the target at 1.5)
+    cases = [([0.5, 0.3, 0.2], 0.6), ([1.0, 1.0], 0.5), ([0.25] * 4, -0.3), ([1.0, 1.0], 1.5),
+             ([1.0, 1.0, 1.0], 2.5), ([0.2] * 5, 0.9)]
     for lengths, r in cases:
         chain = planar_chain(lengths)
         res = solve(chain, [r, 0.0], np.zeros(chain.n), method=method)
