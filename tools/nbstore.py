@@ -46,6 +46,7 @@ def store(path: Path, timeout: int = 300) -> None:
     fd, tmp = tempfile.mkstemp(dir=path.parent, suffix=".ipynb.tmp")
     with os.fdopen(fd, "w", encoding="utf-8") as fh:
         nbformat.write(nb, fh)
+    os.chmod(tmp, 0o644)  # mkstemp makes the file private; a notebook is not
     os.replace(tmp, path)
 
 
