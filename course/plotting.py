@@ -35,6 +35,9 @@ __all__ = [
     "update_target",
     "update_limits",
     "update_manipulability",
+    "draw_frames",
+    "primitive_outline",
+    "draw_scene",
 ]
 
 LINK_COLOR = "#1f5fa8"

@@ -18,7 +18,9 @@ What the loop adds to the lecture, each documented where it is done:
   its Jacobian column zeroed, ``J+`` is recomputed and ``L`` re-solved without it; repeat
   until no joint is violated. The removed joint itself is moved *onto* its limit (its
   motion ``l_i = bound - q_i`` is subtracted from ``E`` before re-solving), so a limit can
-  be reached; a joint already on its limit gets ``l_i = 0`` exactly. Every ``q`` the loop
+  be reached; a joint already on its limit gets ``l_i = 0`` exactly. (When the re-solved
+  step is then shortened by the clamp, the whole step is scaled, ``l_i`` included: the
+  joint approaches its bound over the next iterations rather than landing on it at once.) Every ``q`` the loop
   produces is within the limits (a final ``clip`` removes rounding).
 * **Monotone error**: a step that increases ``|E|`` is halved (at most ``max_halvings``
   times; with a preference, its null-space term is dropped first); if even that fails,
