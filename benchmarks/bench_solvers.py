@@ -23,7 +23,8 @@ on the machine disturb much less than wall time. Single solves are timed target 
 every solver in turn), so that background load affects them alike; batched solves are run
 five times, interleaved, and the best time kept. ``record_history=False`` everywhere. One
 extra row, ``solve dls, max_step=None``, drops the lecture's 2-degree clamp (the damping
-alone bounds the steps) to show what the clamp costs in iterations.
+alone bounds the steps) to show what the clamp costs in iterations; it is compared with
+``plain loop, max_step=None``, the plain loop without the clamp (the like-for-like reference).
 
 Run:  python benchmarks/bench_solvers.py            (1000 targets per N; several minutes)
       python benchmarks/bench_solvers.py --quick    (100 targets per N)
@@ -178,6 +179,7 @@ def bench_N(N, B, n_ikpy, methods, repeat=3):
             r = solve(arm, t, q, method="dls", max_step=None, record_history=False)
             return r.q, r.iterations
         solvers["solve dls, max_step=None"] = run_free
+        solvers["plain loop, max_step=None"] = lambda t, q: plain_dls(lengths, t, q, max_step=np.inf)
     out = {name: ([], [], []) for name in solvers}
     for b in range(B):  # interleaved: every solver on this target, in turn
         for name, fn in solvers.items():
@@ -241,9 +243,11 @@ def main(argv=None):
             n_ikpy = min(n_ikpy, 20)
         rows, batch = bench_N(N, B, n_ikpy, methods, repeat=1 if args.quick else 5)
         plain = rows[0]["median"]
+        # rows without the clamp are compared with the plain loop without the clamp
+        plain_free = next((r["median"] for r in rows if r["name"] == "plain loop, max_step=None"), plain)
         ikpy = next((r["median"] for r in rows if r["name"].startswith("ikpy")), None)
         for r in rows:
-            vs_plain = f"{r['median'] / plain:.2f}x"
+            vs_plain = f"{r['median'] / (plain_free if r['name'].endswith('max_step=None') else plain):.2f}x"
             vs_ikpy = "" if ikpy is None or r["name"].startswith("ikpy") else f"{ikpy / r['median']:.0f}x faster"
             it = "" if np.isnan(r["iters"]) else f"{r['iters']:.0f}"
             print(f"| {N} | {r['name']} | {100 * r['success']:.1f}% | {fmt_us(r['median'])} | {fmt_us(r['p95'])} "
