@@ -14,7 +14,7 @@ from __future__ import annotations
 import importlib
 
 from .chain import Chain, Joint, numerical_jacobian, planar_chain
-from .transforms import apply, compose, inverse, rot2, rot3, trans2, trans3
+from .transforms import apply, compose, inverse, rot2, rot3, trans2, trans3, wrap_angle
 
 __version__ = "0.1.0"
 
@@ -22,7 +22,7 @@ __version__ = "0.1.0"
 _LAZY = {
     # analytic
     "two_link": "analytic", "three_link": "analytic", "closest_solution": "analytic", "TwoLink": "analytic",
-    "ThreeLink": "analytic", "wrap_angle": "analytic",
+    "ThreeLink": "analytic",
     # linalg
     "svd": "linalg", "pinv": "linalg", "null_space_projector": "linalg",
     # solvers
@@ -46,7 +46,7 @@ _LAZY = {
 
 __all__ = [
     "Chain", "Joint", "planar_chain", "numerical_jacobian",
-    "rot2", "trans2", "rot3", "trans3", "compose", "inverse", "apply",
+    "rot2", "trans2", "rot3", "trans3", "compose", "inverse", "apply", "wrap_angle",
     *_LAZY,
 ]
 

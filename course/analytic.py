@@ -37,6 +37,7 @@ import numpy as np
 
 from ._validate import as_finite, as_scalar
 from .chain import _limit_rows
+from .transforms import wrap_angle
 
 __all__ = ["TwoLink", "ThreeLink", "two_link", "three_link", "closest_solution", "wrap_angle", "DEFAULT_TOL"]
 
@@ -45,17 +46,6 @@ __all__ = ["TwoLink", "ThreeLink", "two_link", "three_link", "closest_solution",
 DEFAULT_TOL = 1e-9
 
 KINDS = ("two", "one", "infinite", "none")
-
-
-def wrap_angle(a):
-    """Wrap angles (radians) into ``(-pi, pi]``.
-
-    >>> wrap_angle(np.array([np.pi, -np.pi, 3 * np.pi / 2])).round(12)
-    array([ 3.14159265,  3.14159265, -1.57079633])
-    """
-    a = np.asarray(a, dtype=float)
-    w = np.remainder(a + np.pi, 2 * np.pi) - np.pi  # [-pi, pi)
-    return np.where(w == -np.pi, np.pi, w) if w.ndim else (np.pi if w == -np.pi else float(w))
 
 
 @dataclass(frozen=True, eq=False)

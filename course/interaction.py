@@ -42,13 +42,11 @@ from .picking import (
     pick,
     ray_through_pixel,
 )
-from .solvers import METHODS, solve
+from .solvers import DEFAULT_MAX_STEP, METHODS, solve
 
 __all__ = ["Grab", "Readout", "DragController2D", "DragController3D"]
 
 LEFT = 1  # matplotlib's MouseButton.LEFT == 1
-#: The lecture's 2-degree clamp on a step, in radians.
-DEFAULT_MAX_STEP = float(np.deg2rad(2.0))
 #: Solver iterations per motion event for the Jacobian methods and for the sweeps (CCD, FABRIK).
 JACOBIAN_ITERATIONS = 25
 SWEEP_ITERATIONS = 5

@@ -134,22 +134,14 @@ def draw_limits(ax, chain, q, *, radius: float | None = None, tol: float = 1e-9)
     if chain.dim != 2:
         raise ValueError("draw_limits draws arcs for 2D chains only")
     q = as_q(q, chain.n, batch=False)
-    frames = chain.frames(q)
     radius = radius if radius is not None else 0.25 * float(np.min(chain.lengths[chain.lengths > 0], initial=1.0))
     arcs = []
     for i, (lo, hi) in enumerate(chain.limits):
-        if not chain.joints[i].is_revolute or not (np.isfinite(lo) and np.isfinite(hi)):
-            continue
-        F = frames[i]
-        sign = np.sign(chain.joints[i].axis[2])
-        parent = np.degrees(np.arctan2(F[1, 0], F[0, 0]))
-        a0, a1 = sorted((parent + sign * np.degrees(lo), parent + sign * np.degrees(hi)))
-        on_limit = q[i] <= lo + tol or q[i] >= hi - tol
-        arc = Arc((F[0, 2], F[1, 2]), 2 * radius, 2 * radius, theta1=a0, theta2=a1,
-                  color=ON_LIMIT_COLOR if on_limit else LIMIT_COLOR, lw=2.5 if on_limit else 1.5, zorder=3)
-        ax.add_patch(arc)
-        arcs.append(arc)
-    return arcs
+        if chain.joints[i].is_revolute and np.isfinite(lo) and np.isfinite(hi):
+            arc = Arc((0.0, 0.0), 2 * radius, 2 * radius, color=LIMIT_COLOR, zorder=3)
+            ax.add_patch(arc)
+            arcs.append(arc)
+    return update_limits(arcs, chain, q, tol=tol)  # places, orients and colours them
 
 
 def draw_workspace(ax, chain, *, samples: int = 4000, seed: int = 0, color: str = "#999999", **kwargs):
@@ -174,13 +166,9 @@ def draw_manipulability(ax, chain, q, *, scale: float = 0.3, color: str = "#9467
     """
     if chain.dim != 2:
         raise ValueError("draw_manipulability is for 2D chains")
-    p, J = chain.end_point_and_jacobian(as_q(q, chain.n, batch=False))
-    U, s, _ = np.linalg.svd(J)
-    angle = np.degrees(np.arctan2(U[1, 0], U[0, 0]))
-    ell = Ellipse(p, 2 * scale * s[0], 2 * scale * (s[1] if s.size > 1 else 0.0), angle=angle,
-                  fill=False, color=color, lw=1.5, zorder=4)
+    ell = Ellipse((0.0, 0.0), 0.0, 0.0, fill=False, color=color, lw=1.5, zorder=4)
     ax.add_patch(ell)
-    return ell
+    return update_manipulability(ell, chain, q, scale=scale)
 
 
 def plot_convergence(ax, results, *, labels=None, tol: float | None = None, log: bool = True):

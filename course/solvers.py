@@ -72,6 +72,7 @@ import numpy as np
 
 from ._validate import as_finite, as_q, as_scalar
 from .chain import Chain
+from .transforms import wrap_angle
 
 __all__ = [
     "solve",
@@ -473,11 +474,6 @@ def sdls_step(J, E, *, rcond: float = 1e-3, want_sv: bool = False, gamma_max: fl
 # ---------------------------------------------------------------------------------------
 # The problem: residual and Jacobian of one or many targets
 # ---------------------------------------------------------------------------------------
-def _wrap(a):
-    """Angles to (-pi, pi]."""
-    return np.pi - np.mod(np.pi - a, 2.0 * np.pi)
-
-
 def _rotation_vector(R):
     """Batched axis-angle vector ``w`` with ``exp([w]) = R`` (R (..., 3, 3) rotations)."""
     v = 0.5 * np.stack([R[..., 2, 1] - R[..., 1, 2], R[..., 0, 2] - R[..., 2, 0], R[..., 1, 0] - R[..., 0, 1]], -1)
@@ -553,7 +549,7 @@ class _Problem:
             return E, J
         goal = self.orientation if rows is None else self.orientation[rows]
         if self.dim == 2:
-            Er = self.ow * _wrap(goal - self.chain.end_angle(Q))
+            Er = self.ow * wrap_angle(goal - self.chain.end_angle(Q))
             Jr = np.broadcast_to(self._Jw, (len(Q), 1, self.n))
             return np.concatenate([E, Er[:, None]], axis=1), np.concatenate([J, Jr], axis=1)
         R = self.chain.frames(Q)[:, -1, :3, :3]
@@ -741,9 +737,9 @@ def fabrik_sweep(problem, Q, rows, *, max_step, limits):
     seg_dir = np.where(dist > 0, np.angle(seg), 0.0)
     new_theta = np.where(dist > 0, np.angle(P[:, 1:] - P[:, :-1]) - seg_dir, theta[:, :k])
     prev = np.concatenate([np.full((len(Q), 1), base_angle), new_theta[:, :-1]], axis=1)
-    q_new = sign[:k] * _wrap(new_theta - prev)
+    q_new = sign[:k] * wrap_angle(new_theta - prev)
     L = np.zeros_like(Q)
-    L[:, :k] = _wrap(q_new - Q[:, :k])
+    L[:, :k] = wrap_angle(q_new - Q[:, :k])
     if limits:
         L = np.clip(Q + L, problem.lo, problem.hi) - Q
     return L

@@ -27,7 +27,19 @@ __all__ = [
     "translation_part",
     "skew",
     "unit",
+    "wrap_angle",
 ]
+
+
+def wrap_angle(a):
+    """Wrap angles (radians) into ``(-pi, pi]``; arrays stay arrays.
+
+    >>> wrap_angle(np.array([np.pi, -np.pi, 3 * np.pi / 2])).round(12)
+    array([ 3.14159265,  3.14159265, -1.57079633])
+    """
+    w = np.remainder(np.asarray(a, dtype=float) + np.pi, 2.0 * np.pi) - np.pi  # [-pi, pi)
+    w = np.where(w == -np.pi, np.pi, w)
+    return w if w.ndim else float(w)
 
 
 def rot2(theta) -> np.ndarray:
