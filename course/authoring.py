@@ -27,14 +27,14 @@ from __future__ import annotations
 
 import argparse
 import copy
-import os
 import re
 import sys
-import tempfile
 from dataclasses import dataclass
 from pathlib import Path
 
 import nbformat
+
+from ._files import write_atomic
 
 __all__ = [
     "BEGIN_SOLUTION",
@@ -232,18 +232,6 @@ class Outcome:
         return not self.changed and not self.problems
 
 
-def _write_atomic(path: Path, text: str) -> None:
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
-    try:
-        with os.fdopen(fd, "w", encoding="utf-8") as fh:
-            fh.write(text)
-        os.replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
-
-
 def render(nb) -> str:
     """The exact text written for a notebook (stable: sorted keys, one trailing newline)."""
     return nbformat.writes(nb) + "\n"
@@ -273,7 +261,7 @@ def generate(solutions: Path = ROOT / "solutions", exercises: Path = ROOT / "exe
         if current != text:
             changed.append(str(dst))
             if not check:
-                _write_atomic(dst, text)
+                write_atomic(dst, text)
     names = {s.name for s in sources}
     for extra in sorted(exercises.glob("*.ipynb")):
         if extra.name not in names:

@@ -51,6 +51,7 @@ from pathlib import Path
 
 import nbformat
 
+from ._files import write_atomic
 from .authoring import ROOT, exercise_cell, nbgrader_meta
 from .grading import RECORD_MIME
 
@@ -408,26 +409,11 @@ def _worker_main(job_file: str) -> int:
         import traceback
 
         res = {"error": f"{type(exc).__name__}: {exc}", "traceback": traceback.format_exc()}
-    _write_atomic(Path(job["result"]), json.dumps(res))
+    write_atomic(Path(job["result"]), json.dumps(res))
     return 0
 
 
 # -- the parent: many submissions, in parallel ------------------------------------------------------
-
-
-def _write_atomic(path: Path, text: str) -> None:
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
-    try:
-        with os.fdopen(fd, "w", encoding="utf-8", newline="") as fh:
-            fh.write(text)
-        umask = os.umask(0)
-        os.umask(umask)
-        os.chmod(tmp, 0o666 & ~umask)
-        os.replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
 
 
 def _kill_group(pid: int) -> None:
@@ -551,8 +537,8 @@ def write_results(results: list[dict], out: Path) -> None:
         pts = {q["grade_id"]: q["points"] for q in r["questions"]}
         w.writerow([r["student"], r["exercise"] or "", r["submission"], f"{r['total']:g}", f"{r['max_total']:g}",
                     *[(f"{pts[q]:g}" if q in pts else "") for q in qids]])
-    _write_atomic(out / "grades.csv", buf.getvalue())
-    _write_atomic(out / "grades.json", json.dumps(results, indent=1) + "\n")
+    write_atomic(out / "grades.csv", buf.getvalue())
+    write_atomic(out / "grades.json", json.dumps(results, indent=1) + "\n")
     by_student: dict[str, list[dict]] = {}
     for r in results:
         by_student.setdefault(r["student"], []).append(r)
@@ -564,7 +550,7 @@ def write_results(results: list[dict], out: Path) -> None:
             lines.extend(f"  note: {n}" for n in r["notes"])
             lines.extend(q["feedback"] for q in r["questions"])
             lines.append("")
-        _write_atomic(out / "feedback" / f"{_safe_name(student)}.txt", "\n".join(lines))
+        write_atomic(out / "feedback" / f"{_safe_name(student)}.txt", "\n".join(lines))
 
 
 def table(results: list[dict]) -> str:

@@ -258,12 +258,6 @@ class _Controller:
         lim = self.chain.limits
         return (self.q <= lim[:, 0] + tol) | (self.q >= lim[:, 1] - tol)
 
-    def solved_point(self) -> np.ndarray:
-        """The point being solved for: the pulled point of the grabbed link, else the end point."""
-        if self.grab is not None and self.grab.kind == "link":
-            return self.chain.point_on_link(self.q, *self.grab.link)
-        return self.end_point
-
     # -- actions in world coordinates --------------------------------------------------------
     def _solve(self, goal, max_iter: int) -> None:
         link = self.grab.link if self.grab is not None and self.grab.kind == "link" else None

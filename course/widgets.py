@@ -173,11 +173,6 @@ class ChainView:
                 self.ax.draw_artist(a)
         canvas.blit(self.fig.bbox)
 
-    def invalidate(self):
-        """Forget the background (after a change to the static part) and redraw fully."""
-        self._background = None
-        self.fig.canvas.draw_idle()
-
     # -- artists -----------------------------------------------------------------------------
     def update(self):
         """Put every dynamic artist where the controller's state says."""

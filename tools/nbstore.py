@@ -10,13 +10,13 @@ The file is replaced atomically, only after the whole notebook ran without error
 
 from __future__ import annotations
 
-import os
 import sys
-import tempfile
 from pathlib import Path
 
 import nbformat
 from nbclient import NotebookClient
+
+from course._files import write_atomic
 
 
 def is_checked(cell) -> bool:
@@ -30,6 +30,7 @@ def store(path: Path, timeout: int = 300) -> None:
     client.execute()
     count = 0
     for cell in nb.cells:
+        cell.metadata.pop("execution", None)  # nbclient's wall-clock timestamps: noise in a diff
         if cell.cell_type != "code":
             continue
         if is_checked(cell):
@@ -43,11 +44,7 @@ def store(path: Path, timeout: int = 300) -> None:
             cell.execution_count = None
             cell.outputs = []
     nb.metadata.pop("widgets", None)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, suffix=".ipynb.tmp")
-    with os.fdopen(fd, "w", encoding="utf-8") as fh:
-        nbformat.write(nb, fh)
-    os.chmod(tmp, 0o644)  # mkstemp makes the file private; a notebook is not
-    os.replace(tmp, path)
+    write_atomic(path, nbformat.writes(nb) + "\n")
 
 
 if __name__ == "__main__":
