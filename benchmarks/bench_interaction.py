@@ -35,7 +35,7 @@ from matplotlib.backends.backend_agg import FigureCanvasAgg  # noqa: E402
 from matplotlib.figure import Figure  # noqa: E402
 
 from course import planar_chain  # noqa: E402
-from course.interaction import DragController2D  # noqa: E402
+from course.controllers import DragController2D  # noqa: E402
 from course.solvers import METHODS  # noqa: E402
 from course.widgets import ChainView  # noqa: E402
 

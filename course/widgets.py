@@ -6,7 +6,7 @@ interactive figure; without an interactive front end (the inline backend, nbval,
 export) a playground shows a static figure and one line saying how to get the live one.
 It never raises for lack of a front end.
 
-The mouse logic lives in :mod:`course.interaction` (plain controllers the tests drive);
+The mouse logic lives in :mod:`course.controllers` (plain controllers the tests drive);
 this module only wires a controller to a canvas, draws with minimal redraws (artists
 updated in place and blitted), and builds the controls. It is the only module importing
 ipywidgets and ipympl, and it imports them only when an interactive playground is built.
@@ -37,7 +37,7 @@ from matplotlib.figure import Figure
 
 from . import plotting
 from .chain import Chain
-from .interaction import DEFAULT_MAX_STEP, DragController2D, DragController3D
+from .controllers import DEFAULT_MAX_STEP, DragController2D, DragController3D
 
 __all__ = ["Playground", "Playground3D", "ChainView", "has_interactive_front_end", "HINT"]
 
@@ -299,7 +299,7 @@ class _PlaygroundBase:
 
     @property
     def readout(self):
-        """The controller's current :class:`course.interaction.Readout`."""
+        """The controller's current :class:`course.controllers.Readout`."""
         return self.controller.readout()
 
     def _update_readout(self):

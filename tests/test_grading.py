@@ -1,4 +1,4 @@
-"""course.grading (checks inside notebooks) and course.grade (the batch grader).
+"""course.checks (checks inside notebooks) and course.grader (the batch grader).
 
 The kernel tests grade everything in one batch (``--jobs 2``): every solution notebook,
 every generated exercise and the zoo of bad submissions (tests/grading_zoo/zoo.py, built
@@ -18,8 +18,8 @@ import nbformat
 import numpy as np
 import pytest
 
-from course.grade import ProgressBar, find_submissions, merge, table
-from course.grading import Question, expect_close, forbidden_names
+from course.checks import Question, expect_close, forbidden_names
+from course.grader import ProgressBar, find_submissions, merge, table
 
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "tests" / "grading_zoo"))
@@ -187,8 +187,8 @@ def test_find_submissions_and_progress_bar_and_table(zoo_dir):
 
 
 def test_huge_outputs_are_dropped_but_check_records_are_kept():
-    from course.grade import _client_class
-    from course.grading import RECORD_MIME
+    from course.checks import RECORD_MIME
+    from course.grader import _client_class
 
     client = _client_class()(nbformat.v4.new_notebook(), kernel_name="python3")
     client.max_output, client.clear_before_next_output = 100, False

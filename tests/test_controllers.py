@@ -10,7 +10,7 @@ import pytest  # noqa: E402
 from matplotlib.backend_bases import MouseButton, MouseEvent  # noqa: E402
 
 from course import Chain, Joint, planar_chain  # noqa: E402
-from course.interaction import DragController2D, DragController3D  # noqa: E402
+from course.controllers import DragController2D, DragController3D  # noqa: E402
 from course.picking import axes3d_camera, drag_in_screen_plane, project  # noqa: E402
 from course.plotting import setup_axes  # noqa: E402
 from course.solvers import METHODS  # noqa: E402
