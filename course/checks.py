@@ -9,22 +9,39 @@ worth some points) and reports::
     def _(end_frame):
         expect_close(end_frame([2.0], [0.0]), trans2(2, 0), "end_frame([2.0], [0.0])")
 
+    @q.part(2, "random arms: the rotation block turns by the sum of the angles")
+    def _(end_frame, rng):                # a second parameter receives a random generator
+        q = rng.uniform(-np.pi, np.pi, 3)
+        ...
+
     q.report()
+
+The same check cells run in two places:
+
+- in the student's notebook, as a **self-check** (:class:`LocalBackend`, the default): the
+  answer is looked up in the notebook's namespace and called directly; random inputs are the
+  same at every run, so the feedback is reproducible;
+- in the instructor's grader (:mod:`course.grader`), which runs the check cells, hidden tests
+  included, in its own trusted process and gives them a backend whose answer is a proxy to the
+  student's function in a sandbox (:func:`use_backend`). Random inputs then come from a seed
+  drawn for that grading run, so answers cannot be tailored to them. Only the values the
+  student's functions return cross that boundary: nothing a notebook does to its own namespace
+  or output can change the official grade.
 
 The part receives the student's function, wrapped so that:
 
 - ``NotImplementedError`` stops the question: "not implemented", 0 points, never an error;
 - any other exception is reported with the input that caused it ("your function raised
   ValueError(...) when called as end_frame([2.0], [0.0])") and costs that part only;
-- a call, during the student's code, into the package's (or numpy's) implementation of the
-  very thing asked - the ``forbid`` list - is flagged and the whole question earns 0.
-  The function's code is also inspected statically (the names it loads, recursively through
-  the helpers it calls), so a forbidden call on a path the checks do not reach is caught too.
+- a call into the package's (or numpy's) implementation of the very thing asked - the
+  ``forbid`` list - or into a private function of the package earns 0 for the whole question.
 
-:meth:`Question.report` displays a human-readable summary and a machine-readable record
-(MIME type :data:`RECORD_MIME`) that ``python -m course.grade`` (:mod:`course.grader`) collects. A check cell never
-raises because of the answer: an exception in a check's own code is reported as a check
-error (tell the instructor), not blamed on the student.
+An answer may also be a value rather than a function (``expects="value"``): a number, a
+choice among options, a ranking; :func:`expect_number`, :func:`expect_choice` and
+:func:`expect_ranking` check those. Feedback names the symptom of common mistakes: values
+that are the negative, the transpose, a multiple or the degrees of the expected ones are
+recognised (:func:`diagnose`), a check may list its own :class:`Mistake` values, and
+:func:`describe_convergence` tells how an iterative loop failed.
 
 >>> q = Question("demo", points=2, answer="double", namespace={"double": lambda x: 2 * x})
 >>> @q.part(1, "double(2) is 4")
@@ -42,16 +59,22 @@ double(1.5) differs: expected 3.5, got 3.0
 
 from __future__ import annotations
 
+import ast
 import builtins
+import contextlib
 import dis
+import functools
 import importlib
+import importlib.util
 import inspect
 import sys
 import time
 import types
 import warnings
-from collections.abc import Callable, Iterable
+import zlib
+from collections.abc import Callable, Iterable, Sequence
 from dataclasses import asdict, dataclass, field
+from pathlib import Path
 
 import numpy as np
 
@@ -62,42 +85,78 @@ __all__ = [
     "PartResult",
     "Points",
     "CheckFailed",
+    "Mistake",
     "fail",
     "expect",
     "expect_close",
     "expect_shape",
+    "expect_number",
+    "expect_choice",
+    "expect_ranking",
+    "diagnose",
+    "describe_convergence",
     "fmt",
     "forbidden_names",
+    "private_names",
+    "unresolved",
+    "LocalBackend",
+    "use_backend",
+    "current_backend",
+    "StudentError",
+    "NotImplementedByStudent",
+    "ForbiddenUse",
+    "AnswerMissing",
 ]
 
-#: MIME type of the record a check cell displays; :mod:`course.grader` reads it.
+#: MIME type of the record a check cell displays (kept for tools that read notebooks' outputs;
+#: the official grade does not read it, see :mod:`course.grader`).
 RECORD_MIME = "application/vnd.course.grade+json"
 
-#: Statuses a question can end in.
-STATUSES = ("passed", "partial", "failed", "not implemented", "missing", "forbidden", "check error")
+#: Statuses a question can end in ("flagged": the grader found a suspicious construct in the
+#: answer's source and gave 0 for the instructor to review).
+STATUSES = ("passed", "partial", "failed", "not implemented", "missing", "forbidden", "flagged", "check error")
+
+#: The line a self-check adds to its report.
+SELF_CHECK_NOTE = ("self-check: the official grade is computed by your instructor, "
+                   "with hidden tests on fresh random inputs")
 
 
 class CheckFailed(AssertionError):
     """A property of the answer does not hold; the message says which, where, expected and got."""
 
 
-class _StudentError(Exception):
-    """An exception raised by the student's code (not by the checks)."""
+# -- what a call to the student's code can end in (raised by a backend's wrapped answer) ----------
 
-    def __init__(self, exc: BaseException, call: str):
-        super().__init__(f"{type(exc).__name__}: {exc}")
-        self.exc = exc
+
+class StudentError(Exception):
+    """The student's code raised (or timed out): ``description`` says what, ``call`` how it was called."""
+
+    def __init__(self, description: str, call: str):
+        super().__init__(description)
+        self.description = description
         self.call = call
 
 
-class _NotImplemented(Exception):
-    pass
+class NotImplementedByStudent(Exception):
+    """The student's code (``where``: the function that raised) is still a ``NotImplementedError`` stub."""
+
+    def __init__(self, where: str = ""):
+        super().__init__(where)
+        self.where = where
 
 
-class _Forbidden(Exception):
-    def __init__(self, path: str):
+class ForbiddenUse(Exception):
+    """The answer uses ``path``, an implementation it was asked to write (``reason`` says why it is not allowed)."""
+
+    def __init__(self, path: str, reason: str = "forbidden", line: str = ""):
         super().__init__(path)
         self.path = path
+        self.reason = reason  # "forbidden" (a listed or private implementation) or "flagged" (suspicious)
+        self.line = line
+
+
+class AnswerMissing(Exception):
+    """The answer is not there (not defined, not run, or of the wrong kind); the message says which."""
 
 
 def fail(message: str):
@@ -160,34 +219,240 @@ def expect_shape(value, shape: tuple, what: str) -> np.ndarray:
     Traceback (most recent call last):
     ...
     course.checks.CheckFailed: f(q) has shape (1, 2), expected shape (2,)
+    >>> expect_shape(np.zeros((3, 2)), (2, 3), "J")
+    Traceback (most recent call last):
+    ...
+    course.checks.CheckFailed: J has shape (3, 2), expected shape (2, 3): rows and columns swapped?
     """
     arr = _as_array(value, what)
-    if arr.shape != tuple(shape):
-        fail(f"{what} has shape {arr.shape}, expected shape {tuple(shape)}")
+    shape = tuple(shape)
+    if arr.shape != shape:
+        hint = ": rows and columns swapped?" if arr.ndim == 2 and arr.shape == shape[::-1] else ""
+        fail(f"{what} has shape {arr.shape}, expected shape {shape}{hint}")
     return arr
 
 
-def expect_close(actual, expected, what: str, *, atol: float = 1e-6, rtol: float = 1e-6) -> np.ndarray:
+# -- recognising common mistakes ----------------------------------------------------------------
+
+
+@dataclass(frozen=True)
+class Mistake:
+    """A wrong value a check expects to see for a known mistake, and what to tell the student.
+
+    ``value`` is the wrong answer (array_like) or a predicate ``value(actual) -> bool``.
+
+    >>> m = Mistake([0.0, 1.0], "this is the axis in the joint's own frame: turn it into world coordinates")
+    >>> m.matches(np.array([0.0, 1.0]))
+    True
+    """
+
+    value: object
+    message: str
+
+    def matches(self, actual, *, atol: float = 1e-6, rtol: float = 1e-6) -> bool:
+        """Whether ``actual`` is this mistake's value (or satisfies its predicate)."""
+        if callable(self.value):
+            try:
+                return bool(self.value(actual))
+            except Exception:  # noqa: BLE001 - a predicate that cannot judge this value does not match
+                return False
+        try:
+            wrong = np.asarray(self.value, dtype=float)
+            arr = np.asarray(actual, dtype=float)
+        except (TypeError, ValueError):
+            return False
+        return arr.shape == wrong.shape and bool(np.allclose(arr, wrong, atol=atol, rtol=rtol))
+
+
+def diagnose(actual, expected, mistakes: Iterable[Mistake] = (), *, atol: float = 1e-6,
+             rtol: float = 1e-6) -> str:
+    """What a wrong value suggests, in words a student understands ("" when nothing is recognised).
+
+    The check's own ``mistakes`` come first; then the generic ones: the negative of the
+    expected value (a sign), its transpose, a multiple of it (a missing or extra factor),
+    degrees where radians are expected (and back).
+
+    >>> diagnose([-1.0, -2.0], [1.0, 2.0])
+    'it is the negative of the expected value: check a sign'
+    >>> diagnose([2.0, 4.0], [1.0, 2.0])
+    'it is 2 times the expected value: a factor too many or too few?'
+    >>> diagnose(np.rad2deg([0.5, 1.0]), [0.5, 1.0])
+    'it is the expected value in degrees: the API works in radians'
+    >>> diagnose([1.0, 0.0], [1.0, 2.0])
+    ''
+    """
+    arr = np.asarray(actual, dtype=float)
+    exp = np.asarray(expected, dtype=float)
+    for m in mistakes:
+        if m.matches(arr, atol=atol, rtol=rtol):
+            return m.message
+    if arr.shape != exp.shape or not np.all(np.isfinite(arr)) or not np.any(np.abs(exp) > atol):
+        return ""
+
+    def close(a, b):
+        return bool(np.allclose(a, b, atol=atol, rtol=rtol))
+
+    if close(arr, -exp):
+        return "it is the negative of the expected value: check a sign"
+    if exp.ndim == 2 and exp.shape[0] == exp.shape[1] and not close(exp, exp.T) and close(arr, exp.T):
+        return "it is the transpose of the expected matrix: rows and columns swapped, or a product in the wrong order?"
+    if close(arr, np.rad2deg(exp)):
+        return "it is the expected value in degrees: the API works in radians"
+    if close(arr, np.deg2rad(exp)):
+        return "it is the expected value converted to radians once too often (it already was in radians)"
+    # one number is always a multiple of another: name only the usual factors there
+    scales = [float(np.vdot(exp, arr) / np.vdot(exp, exp))] if exp.size > 1 else [2.0, 0.5, 3.0, 1 / 3]
+    for scale in scales:
+        if abs(scale - 1.0) > 1e-3 and abs(scale) > 1e-9 and close(arr, scale * exp):
+            return f"it is {scale:.3g} times the expected value: a factor too many or too few?"
+    return ""
+
+
+def expect_close(actual, expected, what: str, *, atol: float = 1e-6, rtol: float = 1e-6,
+                 mistakes: Iterable[Mistake] = ()) -> np.ndarray:
     """Check ``actual`` against ``expected`` (shape, then values); return ``actual`` as an array.
 
-    The message names ``what``, the first entry that differs, the expected and the actual value.
+    The message names ``what``, the first entry that differs, the expected and the actual
+    value, and what a recognised wrong value suggests (:func:`diagnose`).
 
     >>> expect_close([1.0, 2.0], [1.0, 2.5], "f(q)")
     Traceback (most recent call last):
     ...
     course.checks.CheckFailed: f(q) differs at index 1: expected [1.0, 2.5], got [1.0, 2.0]
+    >>> expect_close([-1.0, -2.5], [1.0, 2.5], "f(q)")
+    Traceback (most recent call last):
+    ...
+    course.checks.CheckFailed: f(q) differs at index 0: expected [1.0, 2.5], got [-1.0, -2.5];
+    it is the negative of the expected value: check a sign
     """
     expected = np.asarray(expected, dtype=float)
     arr = expect_shape(actual, expected.shape, what)
     if not np.all(np.isfinite(arr)):
         fail(f"{what} contains NaN or inf: got {fmt(arr)}")
     if not np.allclose(arr, expected, atol=atol, rtol=rtol):
+        hint = diagnose(arr, expected, mistakes, atol=atol, rtol=rtol)
+        hint = f"; {hint}" if hint else ""
         if arr.ndim == 0:
-            fail(f"{what} differs: expected {fmt(expected)}, got {fmt(arr)}")
+            fail(f"{what} differs: expected {fmt(expected)}, got {fmt(arr)}{hint}")
         bad = np.argwhere(~np.isclose(arr, expected, atol=atol, rtol=rtol))[0]
         where = ", ".join(str(int(i)) for i in bad)
-        fail(f"{what} differs at index {where}: expected {fmt(expected)}, got {fmt(arr)}")
+        fail(f"{what} differs at index {where}: expected {fmt(expected)}, got {fmt(arr)}{hint}")
     return arr
+
+
+# -- structured answers: numbers, choices, rankings -------------------------------------------------
+
+
+def expect_number(value, expected: float, what: str, *, atol: float = 0.0, rtol: float = 0.0,
+                  mistakes: Iterable[Mistake] = ()) -> float:
+    """A single finite number within ``atol + rtol * |expected|`` of ``expected``; returns it.
+
+    >>> expect_number(0.49, 0.5, "your estimate", atol=0.02)
+    0.49
+    >>> expect_number("half", 0.5, "your estimate", atol=0.02)
+    Traceback (most recent call last):
+    ...
+    course.checks.CheckFailed: your estimate should be a number, got 'half'
+    >>> expect_number(28.65, 0.5, "your angle", atol=0.02)
+    Traceback (most recent call last):
+    ...
+    course.checks.CheckFailed: your angle is 28.65, which is not within 0.02 of the expected value;
+    it is the expected value in degrees: the API works in radians
+    """
+    if isinstance(value, (bool, np.bool_)) or not isinstance(value, (int, float, np.integer, np.floating)) \
+            and not (isinstance(value, np.ndarray) and value.size == 1):
+        fail(f"{what} should be a number, got {fmt(value)}")
+    x = float(np.asarray(value, dtype=float).reshape(()))
+    if not np.isfinite(x):
+        fail(f"{what} should be a finite number, got {x}")
+    tol = atol + rtol * abs(expected)
+    if abs(x - expected) > tol:
+        hint = diagnose(x, expected, mistakes, atol=max(tol, 1e-12), rtol=tol / abs(expected) if expected else 0.0)
+        fail(f"{what} is {x:.6g}, which is not within {tol:.3g} of the expected value" + (f"; {hint}" if hint else ""))
+    return x
+
+
+def expect_choice(value, options: Sequence, correct, what: str, *, why: str = "") -> object:
+    """``value`` must be one of ``options`` and equal ``correct``; ``why`` is said when it is not.
+
+    Compute ``correct`` in the check (from an experiment with the package) rather than writing
+    the letter, so that reading the check is doing the experiment.
+
+    >>> expect_choice("b", ["a", "b", "c"], "b", "your choice")
+    'b'
+    >>> expect_choice("d", ["a", "b", "c"], "b", "your choice")
+    Traceback (most recent call last):
+    ...
+    course.checks.CheckFailed: your choice should be one of 'a', 'b', 'c', got 'd'
+    """
+    options = list(options)
+    if isinstance(value, str):
+        value = value.strip()
+    if value not in options:
+        fail(f"{what} should be one of {', '.join(repr(o) for o in options)}, got {fmt(value)}")
+    if value != correct:
+        fail(f"{what} {value!r} is not the right one" + (f": {why}" if why else ""))
+    return value
+
+
+def expect_ranking(value, correct: Sequence, what: str) -> list:
+    """``value`` must order the same items as ``correct``; the message names the first misplaced one.
+
+    >>> expect_ranking(["pinv", "dls", "ccd"], ["pinv", "dls", "ccd"], "your ranking")
+    ['pinv', 'dls', 'ccd']
+    >>> expect_ranking(["dls", "pinv", "ccd"], ["pinv", "dls", "ccd"], "your ranking")
+    Traceback (most recent call last):
+    ...
+    course.checks.CheckFailed: your ranking puts 'dls' at place 1, it belongs at place 2
+    """
+    if isinstance(value, (str, bytes)) or not isinstance(value, (list, tuple)):
+        fail(f"{what} should be a list of {', '.join(repr(c) for c in correct)} in some order, got {fmt(value)}")
+    value = list(value)
+    if sorted(map(repr, value)) != sorted(map(repr, correct)):
+        fail(f"{what} should order exactly {', '.join(repr(c) for c in correct)}, got {fmt(value)}")
+    for k, (got, want) in enumerate(zip(value, correct, strict=True)):
+        if got != want:
+            fail(f"{what} puts {got!r} at place {k + 1}, it belongs at place {list(correct).index(got) + 1}")
+    return value
+
+
+# -- how an iterative loop failed -----------------------------------------------------------------
+
+
+def describe_convergence(errors, tol: float) -> str:
+    """|E| at the first steps and at the end, and what that pattern suggests.
+
+    A growing error points at the sign of E, a frozen one at E (or q) not being updated, a
+    crawl at J not being recomputed, a swing at a step that is too big.
+
+    >>> print(describe_convergence([1.0, 1.5, 2.2, 9.0], tol=1e-6))
+    |E| at steps 0, 1, 2: 1, 1.5, 2.2; at the end (step 3): 9.
+    The error grows: your step moves away from the target; check the sign of E = target - f(q).
+    >>> print(describe_convergence([1.0, 1.0, 1.0, 1.0], tol=1e-6))
+    |E| at steps 0, 1, 2: 1, 1, 1; at the end (step 3): 1.
+    The error does not change: are q and E = target - f(q) updated at every step?
+    """
+    e = np.asarray(errors, dtype=float).ravel()
+    if e.size == 0:
+        return "no step was recorded"
+    first = ", ".join(f"{x:.3g}" for x in e[:3])
+    text = f"|E| at steps {', '.join(str(k) for k in range(min(3, e.size)))}: {first}"
+    if e.size > 3:
+        text += f"; at the end (step {e.size - 1}): {e[-1]:.3g}"
+    if e[-1] <= tol:
+        return text + ". It converges."
+    if not np.all(np.isfinite(e)):
+        return text + ". The error becomes NaN or inf: a division by a tiny singular value, or an unclamped step?"
+    d = np.diff(e)
+    if e.size > 1 and np.all(np.abs(d) <= 1e-12 * max(e[0], 1e-300)):
+        return text + ". The error does not change: are q and E = target - f(q) updated at every step?"
+    if e.size > 1 and e[min(2, e.size - 1)] > e[0] * (1 + 1e-9) or e[-1] > e[0] * (1 + 1e-9):
+        return text + ". The error grows: your step moves away from the target; check the sign of E = target - f(q)."
+    signs = np.sign(d[np.abs(d) > 1e-12 * e[0]])
+    if signs.size >= 4 and np.mean(signs[1:] != signs[:-1]) > 0.5:
+        return text + ". The error goes up and down: is the step too big (is it clamped)?"
+    return text + (". The error decreases, but too slowly to reach the tolerance: is J recomputed at the new q "
+                   "at every step, and is the step not scaled down too much?")
 
 
 # -- detecting answers that call the package's implementation -----------------------------
@@ -210,6 +475,69 @@ def _resolve(path: str):
     raise ImportError(f"cannot resolve {path!r}")
 
 
+def unresolved(paths: Iterable[str]) -> list[str]:
+    """The dotted paths of ``paths`` that do not name an existing object (a stale ``forbid`` list).
+
+    >>> unresolved(["course.chain.Chain.jacobian", "course.chain.Chain.no_such_method"])
+    ['course.chain.Chain.no_such_method']
+    """
+    out = []
+    for path in paths:
+        top = path.split(".")[0]
+        if importlib.util.find_spec(top) is None:
+            continue  # not installed here: nothing can call it
+        importlib.import_module(top)
+        try:
+            _resolve(path)
+        except (ImportError, AttributeError):
+            out.append(path)
+    return out
+
+
+def _is_private(name: str) -> bool:
+    return len(name) > 1 and name.startswith("_") and not (name.startswith("__") and name.endswith("__"))
+
+
+_PRIVATE: dict[str, str] | None = None
+
+
+def private_names() -> dict[str, str]:
+    """Private names of the package (``_helper`` -> ``course.module._helper``), read from its source.
+
+    Modules, module-level functions, classes and constants, and methods; answers may not use
+    them (they are a map to copyable implementations), whatever module they later move to.
+
+    >>> private_names()["_validate"]
+    'course._validate'
+    """
+    global _PRIVATE
+    if _PRIVATE is None:
+        found: dict[str, str] = {}
+        for path in sorted(Path(__file__).resolve().parent.glob("*.py")):
+            module = f"course.{path.stem}" if path.stem != "__init__" else "course"
+            if _is_private(path.stem):
+                found.setdefault(path.stem, module)
+            try:
+                tree = ast.parse(path.read_text(encoding="utf-8"))
+            except (OSError, SyntaxError, UnicodeDecodeError):
+                continue
+            for node in tree.body:
+                names: list[tuple[str, str]] = []
+                if isinstance(node, (ast.FunctionDef, ast.AsyncFunctionDef, ast.ClassDef)):
+                    names.append((node.name, f"{module}.{node.name}"))
+                    if isinstance(node, ast.ClassDef):
+                        names += [(m.name, f"{module}.{node.name}.{m.name}") for m in node.body
+                                  if isinstance(m, (ast.FunctionDef, ast.AsyncFunctionDef))]
+                elif isinstance(node, (ast.Assign, ast.AnnAssign)):
+                    targets = node.targets if isinstance(node, ast.Assign) else [node.target]
+                    names += [(t.id, f"{module}.{t.id}") for t in targets if isinstance(t, ast.Name)]
+                for name, dotted in names:
+                    if _is_private(name):
+                        found.setdefault(name, dotted)
+        _PRIVATE = found
+    return _PRIVATE
+
+
 def _code_objects(code: types.CodeType) -> Iterable[types.CodeType]:
     yield code
     for const in code.co_consts:
@@ -230,12 +558,17 @@ def _loaded_names(code: types.CodeType) -> tuple[set[str], set[str]]:
     return globals_, attrs
 
 
+def _from_course(obj) -> bool:
+    return str(getattr(obj, "__module__", "") or "").split(".")[0] == "course"
+
+
 def forbidden_names(func: Callable, forbid: Iterable[str]) -> list[str]:
     """The entries of ``forbid`` (dotted paths) that ``func``'s code refers to, statically.
 
     Looks at the global names the code loads (resolving them in the function's globals,
-    following helper functions defined by the student) and at the attribute names it loads
-    (``chain.jacobian(q)``, ``np.linalg.pinv(A)``).
+    following helper functions defined by the student), at the attribute names it loads
+    (``chain.jacobian(q)``, ``np.linalg.pinv(A)``), at default arguments and closures; any
+    private name of the package (:func:`private_names`) counts as forbidden too.
 
     >>> import numpy as np
     >>> def cheat(A):
@@ -254,43 +587,59 @@ def forbidden_names(func: Callable, forbid: Iterable[str]) -> list[str]:
             targets[path] = _resolve(path)[2]
         except (ImportError, AttributeError):
             targets[path] = None
+    private = private_names()
     found: set[str] = set()
     seen: set[int] = set()
-    for path, target in targets.items():  # the answer IS the implementation (an alias, a partial)
-        if target is not None and any(obj is target for obj in (func, getattr(func, "func", None),
-                                                                  getattr(func, "__wrapped__", None))):
-            found.add(path)
+
+    def judge(obj) -> None:
+        for path, target in targets.items():
+            if target is not None and obj is target:
+                found.add(path)
+        name = getattr(obj, "__name__", "")
+        if callable(obj) and _from_course(obj) and _is_private(str(name)):
+            found.add(private.get(name, f"{obj.__module__}.{name}"))
+
+    for obj in (func, getattr(func, "func", None), getattr(func, "__wrapped__", None)):
+        if obj is not None:  # the answer IS the implementation (an alias, a partial)
+            judge(obj)
 
     def visit(f):
         f = inspect.unwrap(f) if callable(f) else f
+        if isinstance(f, functools.partial):
+            for obj in (f.func, *f.args, *f.keywords.values()):
+                judge(obj)
+                visit(obj)
+            return
         code = getattr(f, "__code__", None)
         if code is None or id(code) in seen:
             return
         seen.add(id(code))
         globs = getattr(f, "__globals__", {})
         names, attrs = _loaded_names(code)
-        for name in names:
-            obj = globs.get(name, getattr(builtins, name, None))
-            for path, target in targets.items():
-                if target is not None and obj is target:
-                    found.add(path)
-            if isinstance(obj, types.FunctionType) and not obj.__module__.startswith(("course", "numpy")):
-                visit(obj)  # a helper the student wrote
+        captured = [*(getattr(f, "__defaults__", None) or ()), *(getattr(f, "__kwdefaults__", None) or {}).values()]
         for cell in getattr(f, "__closure__", None) or ():
             try:
-                obj = cell.cell_contents
+                captured.append(cell.cell_contents)
             except ValueError:  # an empty cell
                 continue
-            for path, target in targets.items():
-                if target is not None and obj is target:
-                    found.add(path)
-            if isinstance(obj, types.FunctionType):
+        for name in names:
+            obj = globs.get(name, getattr(builtins, name, None))
+            judge(obj)
+            if isinstance(obj, (types.FunctionType, functools.partial)) and not _from_course(obj) \
+                    and not str(getattr(obj, "__module__", "")).startswith("numpy"):
+                visit(obj)  # a helper the student wrote
+        for obj in captured:  # default arguments and closures: _fr=Chain.frames
+            judge(obj)
+            if isinstance(obj, (types.FunctionType, functools.partial)) and not _from_course(obj):
                 visit(obj)
-        own = {n for n in names if isinstance(globs.get(n), types.FunctionType)}
+        own = {n for n in names if isinstance(globs.get(n), types.FunctionType) and not _from_course(globs.get(n))}
         for path in targets:
             last = path.rsplit(".", 1)[-1]
             if last in attrs and last not in own:
                 found.add(path)
+        for name in (attrs | names) - own:
+            if name in private and (globs.get(name) is None or _from_course(globs.get(name))):
+                found.add(private[name])
 
     visit(func)
     return sorted(found)
@@ -358,7 +707,7 @@ class PartResult:
 
 @dataclass
 class QuestionResult:
-    """The result of a question; :meth:`Question.report` displays it and its record."""
+    """The result of a question; :meth:`Question.report` displays it."""
 
     grade_id: str
     points: float
@@ -369,11 +718,18 @@ class QuestionResult:
     seconds: float = 0.0
 
     def record(self) -> dict:
-        """The JSON-able record :mod:`course.grader` collects."""
+        """The JSON-able record of this result."""
         return asdict(self)
 
-    def text(self) -> str:
-        """Human-readable feedback, one line per part."""
+    @classmethod
+    def from_record(cls, record: dict) -> QuestionResult:
+        """The result a :meth:`record` describes."""
+        fields = {k: record[k] for k in ("grade_id", "points", "max_points", "status", "message", "seconds")
+                  if k in record}
+        return cls(parts=[PartResult(**p) for p in record.get("parts", [])], **fields)
+
+    def text(self, *, note: str = "") -> str:
+        """Human-readable feedback, one line per part (``note``: a last line, e.g. the self-check note)."""
         head = f"[{self.grade_id}] {_num(self.points)}/{_num(self.max_points)} points"
         lines = [head + (f" - {self.message}" if self.message else "")]
         for p in self.parts:
@@ -383,8 +739,10 @@ class QuestionResult:
                 line += f"\n         {p.message}"
             lines.append(line)
         hidden = self.max_points - sum(p.points for p in self.parts)
-        if hidden > 1e-9 and self.status not in ("not implemented", "missing", "forbidden"):
+        if hidden > 1e-9 and self.status not in ("not implemented", "missing", "forbidden", "flagged"):
             lines.append(f"  ({_num(hidden)} more point(s) are checked by hidden tests when graded)")
+        if note:
+            lines.append(f"  ({note})")
         return "\n".join(lines)
 
 
@@ -397,8 +755,128 @@ def _call_text(name: str, args, kwargs) -> str:
     return f"{name}({', '.join(pieces)})"
 
 
+def _innermost_function(exc: BaseException) -> str:
+    tb = exc.__traceback__
+    while tb is not None and tb.tb_next is not None:
+        tb = tb.tb_next
+    return tb.tb_frame.f_code.co_name if tb is not None else ""
+
+
+# -- backends: where the answer comes from, and where the result goes -------------------------------
+
+
+class LocalBackend:
+    """The self-check inside the student's notebook: the answer is in the notebook's namespace.
+
+    A backend answers five questions for :class:`Question`: what the answer is
+    (:meth:`answer`), whether its code uses something forbidden (:meth:`screen`), how to call
+    it (:meth:`wrap`), which random generator a part gets (:meth:`rng`) and what to do with
+    the result (:meth:`publish`). The grader's backend (:mod:`course.grader`) answers them
+    across the sandbox boundary.
+    """
+
+    official = False
+
+    def answer(self, question: Question):
+        """The student's function (or value), or :class:`AnswerMissing` saying why there is none."""
+        if question.answer not in question.namespace:
+            if question.expects == "value":
+                raise AnswerMissing(f"`{question.answer}` is not set yet: give it a value in the cell above and run it")
+            raise AnswerMissing(f"`{question.answer}` is not defined: run the cell that defines it "
+                                "(and check it has no syntax error)")
+        obj = question.namespace[question.answer]
+        if question.expects == "function" and not callable(obj):
+            raise AnswerMissing(f"`{question.answer}` should be a function, got {type(obj).__name__}")
+        return obj
+
+    def screen(self, question: Question, obj) -> ForbiddenUse | None:
+        """A :class:`ForbiddenUse` when the answer's code refers to a forbidden or private implementation."""
+        if question.expects != "function":
+            return None
+        try:
+            static = forbidden_names(obj, question.forbid)
+        except Exception:  # noqa: BLE001 - inspection is best effort; the tripwire still runs
+            static = []
+        return ForbiddenUse(static[0]) if static else None
+
+    def wrap(self, question: Question, obj) -> Callable:
+        """``obj`` wrapped so that calls raise the exceptions of this module (see :class:`Question`)."""
+        tripwire = _Tripwire(question.forbid)
+        name = question.answer
+
+        def call(*args, **kwargs):
+            call.count += 1
+            text = _call_text(name, args, kwargs)
+            try:
+                with tripwire:
+                    out = obj(*args, **kwargs)
+            except NotImplementedError as exc:
+                raise NotImplementedByStudent(_innermost_function(exc)) from exc
+            except KeyboardInterrupt:
+                raise
+            except (Exception, SystemExit) as exc:  # the student's code failed (or called sys.exit)
+                raise StudentError(f"{type(exc).__name__}: {exc}", text) from exc
+            if tripwire.hit:
+                raise ForbiddenUse(tripwire.hit)
+            return out
+
+        call.__name__ = name
+        call.count = 0
+        return call
+
+    def rng(self, question: Question, index: int) -> np.random.Generator:
+        """The same generator at every run of the notebook: reproducible feedback."""
+        return np.random.default_rng([zlib.crc32(question.grade_id.encode()), index])
+
+    def publish(self, question: Question, result: QuestionResult) -> Points:
+        """Display the feedback (or print it outside IPython) and return the points."""
+        text = result.text(note=SELF_CHECK_NOTE)
+        shell = None
+        try:
+            from IPython import get_ipython
+
+            shell = get_ipython()
+        except ImportError:
+            pass
+        if shell is not None:
+            from IPython.display import display
+
+            display({"text/plain": text, RECORD_MIME: result.record()}, raw=True)
+        else:
+            print(text)
+        return Points(result.points, result.max_points)
+
+
+_BACKEND: list = [LocalBackend()]
+
+
+def current_backend():
+    """The backend questions use now (a :class:`LocalBackend` unless :func:`use_backend` says otherwise)."""
+    return _BACKEND[-1]
+
+
+@contextlib.contextmanager
+def use_backend(backend):
+    """Run questions against ``backend`` inside the ``with`` block (the grader's hook).
+
+    >>> class Quiet(LocalBackend):
+    ...     def publish(self, question, result):
+    ...         return Points(result.points, result.max_points)
+    >>> with use_backend(Quiet()):
+    ...     q = Question("x", points=1, answer="f", namespace={"f": abs})
+    ...     _ = q.part(1, "abs(-2) is 2")(lambda f: expect_close(f(-2), 2, "f(-2)"))
+    ...     q.report()
+    1.0
+    """
+    _BACKEND.append(backend)
+    try:
+        yield backend
+    finally:
+        _BACKEND.remove(backend)
+
+
 class Question:
-    """A graded question: the student's function, its parts, the forbidden shortcuts.
+    """A graded question: the student's answer, its parts, the forbidden shortcuts.
 
     Parameters
     ----------
@@ -407,10 +885,14 @@ class Question:
     points : float
         Points of the whole question (visible parts plus hidden tests).
     answer : str
-        Name of the student's function in the notebook's namespace.
+        Name of the student's function (or value) in the notebook's namespace.
     forbid : list of str, optional
         Dotted paths (``"course.chain.Chain.jacobian"``, ``"numpy.linalg.pinv"``) of the
-        implementations of the very thing asked; using one earns 0 for the question.
+        implementations of the very thing asked; using one earns 0 for the question. Private
+        names of the package are always forbidden. More paths can be added in a hidden-tests
+        region with :meth:`forbid_also`, so the student's copy lists only public names.
+    expects : {"function", "value"}
+        Whether the answer is a function the parts call, or a value they inspect.
     namespace : dict, optional
         Where to look ``answer`` up; default the caller's globals (the notebook).
     time_limit : float, optional
@@ -418,18 +900,29 @@ class Question:
     """
 
     def __init__(self, grade_id: str, points: float, answer: str, *, forbid: Iterable[str] = (),
-                 namespace: dict | None = None, time_limit: float = 10.0):
+                 expects: str = "function", namespace: dict | None = None, time_limit: float = 10.0):
+        if expects not in ("function", "value"):
+            raise ValueError(f"expects must be 'function' or 'value', got {expects!r}")
         self.grade_id = grade_id
         self.points = points
         self.answer = answer
         self.forbid = list(forbid)
+        self.expects = expects
         self.namespace = sys._getframe(1).f_globals if namespace is None else namespace
         self.time_limit = time_limit
         self._parts: list[tuple[float, str, Callable]] = []
         self.result: QuestionResult | None = None
 
+    def forbid_also(self, paths: Iterable[str]) -> None:
+        """Add forbidden paths (in a hidden-tests region: the instructor's full list)."""
+        self.forbid.extend(paths)
+
     def part(self, points: float, title: str):
-        """Decorator registering a check ``f(answer)`` worth ``points``; returns ``f`` unchanged."""
+        """Decorator registering a check ``f(answer)`` or ``f(answer, rng)`` worth ``points``; returns ``f``.
+
+        A check with a second parameter receives a ``numpy.random.Generator`` for its random
+        inputs: fixed in the student's notebook, drawn afresh for each official grading run.
+        """
 
         def register(check: Callable) -> Callable:
             self._parts.append((points, title, check))
@@ -437,38 +930,17 @@ class Question:
 
         return register
 
-    def _wrapped(self, func: Callable, tripwire: _Tripwire) -> Callable:
-        name = self.answer
-
-        def call(*args, **kwargs):
-            call.count += 1
-            text = _call_text(name, args, kwargs)
-            try:
-                with tripwire:
-                    out = func(*args, **kwargs)
-            except NotImplementedError as exc:
-                tb = exc.__traceback__
-                while tb.tb_next is not None:
-                    tb = tb.tb_next
-                raise _NotImplemented(tb.tb_frame.f_code.co_name) from exc
-            except KeyboardInterrupt:
-                raise
-            except (Exception, SystemExit) as exc:  # the student's code failed (or called sys.exit)
-                raise _StudentError(exc, text) from exc
-            if tripwire.hit:
-                raise _Forbidden(tripwire.hit)
-            return out
-
-        call.__name__ = name
-        call.count = 0
-        return call
+    @property
+    def parts(self) -> list[tuple[float, str]]:
+        """``(points, title)`` of the parts registered so far."""
+        return [(p, t) for p, t, _ in self._parts]
 
     def run(self) -> QuestionResult:
         """Run every part and return the result (without displaying it)."""
         start = time.perf_counter()
         with warnings.catch_warnings(record=True) as caught, np.errstate(all="ignore"):
             warnings.simplefilter("always")
-            result = self._run()  # warnings kept off stderr (nbgrader gives 0 to a cell writing there)
+            result = self._run(current_backend())  # warnings kept off stderr (nbgrader gives 0 to a cell writing there)
         if caught and result.status != "passed":
             first = caught[0]
             result.message = (result.message + "; " if result.message else "") + \
@@ -477,55 +949,49 @@ class Question:
         self.result = result
         return result
 
-    def _run(self) -> QuestionResult:
+    def _run(self, backend) -> QuestionResult:
         r = QuestionResult(self.grade_id, 0.0, self.points, "failed")
-        func = self.namespace.get(self.answer)
-        if func is None:
-            r.status = "missing"
-            r.message = (f"`{self.answer}` is not defined: run the cell that defines it "
-                         "(and check it has no syntax error)")
-            return r
-        if not callable(func):
-            r.status = "missing"
-            r.message = f"`{self.answer}` should be a function, got {type(func).__name__}"
-            return r
         try:
-            static = forbidden_names(func, self.forbid)
-        except Exception:  # noqa: BLE001 - inspection is best effort
-            static = []
-        if static:
-            return self._forbidden(r, static[0])
-        tripwire = _Tripwire(self.forbid)
-        wrapped = self._wrapped(func, tripwire)
-        for points, title, check in self._parts:
+            obj = backend.answer(self)
+        except AnswerMissing as exc:
+            r.status, r.message = "missing", str(exc)
+            return r
+        verdict = backend.screen(self, obj)
+        if verdict is not None:
+            return self._forbidden(r, verdict)
+        answer = backend.wrap(self, obj) if self.expects == "function" else obj
+        for index, (points, title, check) in enumerate(self._parts):
             part = PartResult(title, points)
             r.parts.append(part)
             t0 = time.perf_counter()
-            calls_before = wrapped.count
+            calls_before = getattr(answer, "count", 0)
             try:
-                check(wrapped)
-            except _NotImplemented as exc:
+                if _takes_rng(check):
+                    check(answer, backend.rng(self, index))
+                else:
+                    check(answer)
+            except NotImplementedByStudent as exc:
                 r.parts = []
                 r.status = "not implemented"
-                where = exc.args[0] if exc.args else self.answer
                 r.message = f"`{self.answer}` is not implemented yet (it raises NotImplementedError)"
-                if where not in (self.answer, "<lambda>", "call"):
-                    r.message = f"`{self.answer}` calls `{where}`, which is not implemented yet (NotImplementedError)"
+                if exc.where not in ("", self.answer, "<lambda>", "call", "<module>"):
+                    r.message = (f"`{self.answer}` calls `{exc.where}`, which is not implemented yet "
+                                 "(NotImplementedError)")
                 return r
-            except _Forbidden as exc:
-                return self._forbidden(r, exc.path)
+            except ForbiddenUse as exc:
+                return self._forbidden(r, exc)
             except CheckFailed as exc:
                 part.message = str(exc)
-            except _StudentError as exc:
-                part.message = f"your function raised {exc} when called as {exc.call}"
+            except StudentError as exc:
+                part.message = f"your function raised {exc.description} when called as {exc.call}"
             except KeyboardInterrupt:
                 part.message = "interrupted: your function took too long (an infinite loop?)"
                 r.parts.append(PartResult("(remaining parts not run)", 0.0))
                 break
             except Exception as exc:  # noqa: BLE001 - the check could not use the answer, or a bug in it
-                if wrapped.count > calls_before:  # most likely an answer of the wrong kind or shape
+                if getattr(answer, "count", 0) > calls_before or self.expects == "value":
                     part.message = (f"your answer could not be checked ({type(exc).__name__}: {exc}): "
-                                    "does it return what the docstring says?")
+                                    "is it of the kind the question asks for?")
                 else:
                     r.status = "check error"
                     part.message = f"the check itself failed ({type(exc).__name__}: {exc}); tell your instructor"
@@ -546,45 +1012,60 @@ class Question:
                 r.status = "failed"
         return r
 
-    def _forbidden(self, r: QuestionResult, path: str) -> QuestionResult:
+    def _forbidden(self, r: QuestionResult, use: ForbiddenUse) -> QuestionResult:
         r.parts = []
         r.points = 0.0
-        r.status = "forbidden"
-        r.message = (f"`{self.answer}` uses {path}, the ready-made implementation of what this "
-                     "question asks you to write: 0 points. Write it with numpy instead.")
+        where = f" (line: {use.line.strip()})" if use.line else ""
+        if use.reason == "flagged":
+            r.status = "flagged"
+            r.message = (f"`{self.answer}` was flagged for your instructor to review: {use.path}{where}. "
+                         "0 points unless the instructor overrides it.")
+        else:
+            r.status = "forbidden"
+            private = any(_is_private(piece) for piece in use.path.split("."))
+            what = ("a private part of the package" if private
+                    else "the ready-made implementation of what this question asks you to write")
+            r.message = f"`{self.answer}` uses {use.path}, {what}{where}: 0 points. Write it with numpy instead."
         return r
 
     def report(self) -> Points:
-        """Run the parts, display the feedback and the record for the grader; return the points.
+        """Run the parts, show the feedback and return the points.
 
         Ending a check cell with ``q.report()`` makes the points its value: nbgrader's
         autograder takes a grade cell whose result is a number as partial credit, so the same
-        notebooks grade the same under nbgrader (where the record is ignored).
+        notebooks grade the same under nbgrader. In JupyterLab the value shows as a short
+        "self-check" line, not as a bare number.
         """
         result = self.run()
-        data = {"text/plain": result.text(), RECORD_MIME: result.record()}
-        shell = None
-        try:
-            from IPython import get_ipython
+        return current_backend().publish(self, result)
 
-            shell = get_ipython()
-        except ImportError:
-            pass
-        if shell is not None:
-            from IPython.display import display
 
-            display(data, raw=True)
-        else:
-            print(result.text())
-        return Points(result.points)
+def _takes_rng(check: Callable) -> bool:
+    try:
+        params = [p for p in inspect.signature(check).parameters.values()
+                  if p.kind in (p.POSITIONAL_ONLY, p.POSITIONAL_OR_KEYWORD)]
+    except (TypeError, ValueError):
+        return False
+    return len(params) >= 2
 
 
 class Points(float):
-    """The points of a question, shown as a plain number (what nbgrader reads as partial credit).
+    """The points of a question: a number for nbgrader (``text/plain``), a short line for people.
 
     >>> Points(2.0)
     2.0
+    >>> Points(2.0, 3)._repr_html_()
+    '<span style="font-size: smaller">self-check: 2 of 3 points</span>'
     """
+
+    def __new__(cls, value: float, max_points: float | None = None):
+        self = super().__new__(cls, value)
+        self.max_points = max_points
+        return self
 
     def __repr__(self) -> str:
         return repr(float(self))
+
+    def _repr_html_(self) -> str:
+        out_of = f" of {_num(self.max_points)}" if self.max_points is not None else ""
+        return f'<span style="font-size: smaller">self-check: {_num(float(self))}{out_of} points</span>'

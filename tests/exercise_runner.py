@@ -1,0 +1,69 @@
+"""Run an exercise notebook's cells in this process, with the self-check backend (no kernel).
+
+Used by tests/test_exercises.py: the solution earns every point, and each plausible wrong
+answer of tests/mistakes/ loses visible points with feedback that names its symptom.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import io
+import os
+from pathlib import Path
+
+import nbformat
+
+from course.authoring import nbgrader_meta
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def cells(path: Path) -> list:
+    return nbformat.read(path, as_version=4).cells
+
+
+def _python_only(source: str) -> str:
+    """Drop IPython magics (``%matplotlib widget``): they need a shell, not the checks."""
+    return "\n".join("pass" if line.lstrip().startswith(("%", "!")) else line for line in source.splitlines())
+
+
+def run_checks(path: Path, answers: dict[str, str] | None = None) -> tuple[dict, dict]:
+    """Execute the code cells of ``path`` in one namespace; ``answers``: answer grade_id -> source.
+
+    Returns ``(results, questions)``: grade id -> QuestionResult and grade id -> Question.
+    Errors in answer cells are swallowed as in a notebook (the checks then report them).
+    """
+    import matplotlib
+
+    matplotlib.use("Agg")
+    os.environ.setdefault("MPLBACKEND", "Agg")
+    ns: dict = {"__name__": "__main__"}
+    results, questions = {}, {}
+    cwd = os.getcwd()
+    os.chdir(path.parent)  # as a kernel would
+    try:
+        for cell in cells(path):
+            if cell.cell_type != "code":
+                continue
+            meta = nbgrader_meta(cell)
+            source = (answers or {}).get(meta.get("grade_id"), cell.source)
+            with contextlib.redirect_stdout(io.StringIO()), contextlib.redirect_stderr(io.StringIO()):
+                try:
+                    exec(compile(_python_only(source), f"<{meta.get('grade_id')}>", "exec"), ns)
+                except Exception:  # noqa: BLE001 - an answer cell that fails, as in a notebook
+                    if meta.get("grade") or meta.get("locked"):
+                        raise
+            if meta.get("grade"):
+                questions[meta["grade_id"]] = ns["q"]
+                results[meta["grade_id"]] = ns["q"].result
+    finally:
+        os.chdir(cwd)
+        import matplotlib.pyplot as plt
+
+        plt.close("all")
+    return results, questions
+
+
+def answer_sources(path: Path) -> dict[str, str]:
+    """Answer grade_id -> the solution's source of that cell."""
+    return {nbgrader_meta(c)["grade_id"]: c.source for c in cells(path) if nbgrader_meta(c).get("solution")}
