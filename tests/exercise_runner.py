@@ -35,8 +35,7 @@ def run_checks(path: Path, answers: dict[str, str] | None = None) -> tuple[dict,
     """
     import matplotlib
 
-    matplotlib.use("Agg")
-    os.environ.setdefault("MPLBACKEND", "Agg")
+    matplotlib.use("Agg")  # in this process only: kernels started later by other tests must keep their own
     ns: dict = {"__name__": "__main__"}
     results, questions = {}, {}
     cwd = os.getcwd()
