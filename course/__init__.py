@@ -40,7 +40,7 @@ _LAZY = {
     # plotting (matplotlib)
     "draw_chain": "plotting", "draw_target": "plotting", "draw_limits": "plotting",
     "draw_workspace": "plotting", "plot_convergence": "plotting", "animate": "plotting",
-    # widgets (ipywidgets + ipympl)
+    # widgets (ipywidgets + anywidget)
     "Playground": "widgets", "Playground3D": "widgets",
 }
 

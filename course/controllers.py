@@ -1,10 +1,14 @@
 """Controllers that turn mouse presses, motions and releases into picks and solver calls.
 
-They are plain classes: the widgets of :mod:`course.widgets` wire them to a canvas, the
-tests drive them with synthesised events, and a notebook may drive them directly in world
-coordinates. Nothing here imports matplotlib or ipywidgets; the event handlers only read
-the attributes a matplotlib ``MouseEvent`` has (``x``, ``y``, ``xdata``, ``ydata``,
-``inaxes``, ``button``, ``buttons``).
+They are plain classes: the widgets of :mod:`course.widgets` feed them the pointer events
+of the browser canvas in window pixels (``press_px``, ``drag_px``, ``release_px``), the tests
+drive them with synthesised events, and a notebook may drive them directly in world
+coordinates (``press``, ``drag``, ``release``). Nothing here imports matplotlib or
+ipywidgets. The pixel path is the lecture's: pixel -> ``ray_through_pixel`` -> pick ->
+``drag_in_screen_plane`` -> ``solve`` from the previous pose, with the camera of a
+:mod:`course.views` view. Adapters for matplotlib figures (``connect``) only read the
+attributes a matplotlib ``MouseEvent`` has (``x``, ``y``, ``xdata``, ``ydata``, ``inaxes``,
+``button``, ``buttons``).
 
 A drag solves from the previous pose (continuity), a few iterations per event, so the arm
 follows the mouse live; a release settles the solve with more iterations.
@@ -54,7 +58,7 @@ SWEEP_ITERATIONS = 5
 
 @dataclass(frozen=True)
 class Grab:
-    """What a press picked: ``kind`` is ``"target"`` or ``"link"``.
+    """What a press picked: ``kind`` is ``"target"``, ``"link"`` or ``"view"`` (a 3D view being turned).
 
     ``link`` is ``(i, s)``: the point at fraction ``s`` of link ``i`` (for ``"link"``);
     ``offset`` is added to the mouse position to get the goal of the grabbed point, so
@@ -297,8 +301,11 @@ class _Controller:
         xy = np.asarray(xy, dtype=float)
         if xy.shape != (self.chain.dim,) or not np.all(np.isfinite(xy)):
             return
+        self._pull(xy + self.grab.offset)
+
+    def _pull(self, goal) -> None:
+        """Solve for the grabbed point at ``goal`` (world), a few iterations from the current pose."""
         self.events += 1
-        goal = xy + self.grab.offset
         self.goal = goal
         if self.grab.kind == "target":
             self.target = goal
@@ -309,12 +316,22 @@ class _Controller:
         """End the drag, settling the solve so the grabbed point reaches its goal if it can."""
         if self.closed or self.grab is None:
             return
-        if self.goal is not None:
-            self._solve(self.goal, self.settle_iterations)
-        self._last = (self.grab, self.goal)  # the readout keeps reporting the finished drag
+        if self.grab.kind != "view":
+            if self.goal is not None:
+                self._solve(self.goal, self.settle_iterations)
+            self._last = (self.grab, self.goal)  # the readout keeps reporting the finished drag
         self.grab = None
         self.goal = None
         self._notify("release")
+
+    def release_px(self, x, y) -> None:
+        """Release at window pixel ``(x, y)`` (the subclasses' ``drag_px`` pixels); it counts as a last motion."""
+        if self.closed or self.grab is None:
+            return
+        last = getattr(self, "_last_px", None)
+        if np.isfinite(x) and np.isfinite(y) and last is not None and (x, y) != tuple(last):
+            self.drag_px(x, y)
+        self.release()
 
     def reset(self) -> None:
         """Back to the initial pose and target; ends any drag and FK mode stays as it is."""
@@ -357,7 +374,8 @@ class _Controller:
     # -- readouts --------------------------------------------------------------------------
     def readout(self) -> Readout:
         """The current :class:`Readout`."""
-        grab, goal = (self.grab, self.goal) if self.grab is not None else self._last
+        held = self.grab is not None and self.grab.kind != "view"  # turning the view reports the last drag
+        grab, goal = (self.grab, self.goal) if held else self._last
         if grab is not None and grab.kind == "link":
             i, s = grab.link
             point, J = self.chain.point_and_jacobian_at(self.q, i, s)
@@ -411,6 +429,11 @@ class DragController2D(_Controller):
     pick_radius : float, optional
         How near (world units) a press must be to pick, when no axes are attached;
         with ``axes`` the radius is ``pixel_tolerance`` pixels.
+    camera : callable, optional
+        ``camera() -> (modelview, projection, viewport)`` of the view that window pixels come
+        from (:meth:`course.views.PlaneView.camera`), for :meth:`press_px` and the other pixel methods.
+    pixel_tolerance : float
+        How near (pixels) a press must be to pick, with a camera or axes.
     axes : matplotlib axes, optional
         Events outside these axes are not presses; motions outside are mapped with its
         ``transData`` so a drag continues past the border.
@@ -420,12 +443,55 @@ class DragController2D(_Controller):
     moves the target there (and drags it while the button is held).
     """
 
-    def __init__(self, chain, q0=None, target=None, *, axes=None, pixel_tolerance: float = 10.0, **options):
+    def __init__(self, chain, q0=None, target=None, *, axes=None, camera=None, pixel_tolerance: float = 10.0,
+                 **options):
         if isinstance(chain, Chain) and chain.dim != 2:
             raise ValueError(f"DragController2D needs a 2D chain, got a {chain.dim}D chain")
+        if camera is not None and not callable(camera):
+            raise TypeError(f"camera must be a callable returning (modelview, projection, viewport), got {camera!r}")
         super().__init__(chain, q0, target, **options)
         self.axes = axes
+        self._camera = camera
         self.pixel_tolerance = as_scalar(pixel_tolerance, "pixel_tolerance", positive=True)
+        self._press_px = self._last_px = self._anchor = None
+
+    # -- window pixels (the browser canvas) ------------------------------------------------------
+    def camera(self):
+        """``(modelview, projection, viewport)`` of the view the window pixels come from."""
+        if self._camera is None:
+            raise ValueError("this DragController2D has no camera: pass camera=view.camera to use window pixels")
+        return self._camera()
+
+    def world_from_px(self, x, y) -> np.ndarray:
+        """The point of the plane z = 0 under window pixel ``(x, y)``: where the ray through the pixel meets it."""
+        ray = ray_through_pixel(x, y, *self.camera())
+        dz = ray.direction[2]
+        if abs(dz) < 1e-12:
+            raise ValueError("the view looks along the plane z = 0: a pixel has no point on it")
+        return (ray.origin - ray.origin[2] / dz * ray.direction)[:2]
+
+    def press_px(self, x, y) -> str | None:
+        """Press at window pixel ``(x, y)`` (y from the bottom): :meth:`press` at the world point under it."""
+        if self.closed or self.fk_mode or not (np.isfinite(x) and np.isfinite(y)):
+            return None
+        xy = self.world_from_px(x, y)
+        tolerance = float(np.linalg.norm(self.world_from_px(x + self.pixel_tolerance, y) - xy))
+        kind = self.press(xy, tolerance=tolerance)
+        if kind is not None:
+            self._press_px, self._last_px, self._anchor = np.array([x, y], dtype=float), (x, y), self.goal.copy()
+        return kind
+
+    def drag_px(self, x, y) -> None:
+        """The mouse moved to window pixel ``(x, y)``: the grabbed point moves with it (screen plane = z = 0)."""
+        if self.closed or self.grab is None or self._anchor is None or not (np.isfinite(x) and np.isfinite(y)):
+            return
+        goal = drag_in_screen_plane(self._anchor, self._press_px, [x, y], *self.camera())
+        self._last_px = (x, y)
+        self._pull(goal)
+
+    def release(self) -> None:
+        super().release()
+        self._press_px = self._last_px = self._anchor = None
 
     def pick(self, xy, *, tolerance=None) -> Grab | None:
         """What a press at ``xy`` (world) would grab, or None for empty space."""
@@ -542,7 +608,10 @@ class DragController3D(_Controller):
         pixels into rays, and a successful pick stops its mouse rotation for this drag.
     camera : callable, optional
         ``camera() -> (modelview, projection, viewport)``, OpenGL-style, when there are no
-        axes (tests, other renderers).
+        axes (:meth:`course.views.OrbitView.camera`, tests, other renderers).
+    orbit : callable, optional
+        ``orbit(dx_px, dy_px)`` turns the view (:meth:`course.views.OrbitView.orbit`): a press on
+        empty space then grabs the view (``Grab("view")``) and motions turn it.
     pick_radius : float, optional
         Radius (world units) of the capsules around the links and of the sphere around the
         target used for picking; ``0.06 * chain.reach`` by default.
@@ -550,18 +619,23 @@ class DragController3D(_Controller):
     A press casts the ray through the pixel and takes the nearest hit among the target,
     the end point and the links' capsules; the grabbed point is then moved parallel to the
     screen plane (:func:`course.picking.drag_in_screen_plane`), so it stays under the mouse.
-    A press on empty space grabs nothing (matplotlib rotates the view); rotating the view
-    changes the camera, and the next press picks with the new one.
+    A press on empty space turns the view with ``orbit``, or else grabs nothing (on matplotlib
+    axes, mplot3d rotates the view); the next press picks with the new camera.
     """
 
-    def __init__(self, chain, q0=None, target=None, *, axes=None, camera=None, **options):
+    def __init__(self, chain, q0=None, target=None, *, axes=None, camera=None, orbit=None, **options):
         if isinstance(chain, Chain) and chain.dim != 3:
             raise ValueError(f"DragController3D needs a 3D chain, got a {chain.dim}D chain")
         if axes is None and camera is None:
             raise ValueError("DragController3D needs axes (an Axes3D) or camera (a callable)")
+        for name, f in (("camera", camera), ("orbit", orbit)):
+            if f is not None and not callable(f):
+                raise TypeError(f"{name} must be a callable, got {f!r}")
         super().__init__(chain, q0, target, **options)
         self.axes = axes
         self._camera = camera
+        self._orbit = orbit
+        self._rotation_disabled = False
         self._press_px = None
         self._last_px = None
         self._press_camera = None
@@ -597,11 +671,15 @@ class DragController3D(_Controller):
         if not (np.isfinite(x) and np.isfinite(y)):
             return None
         grab = self.pick_px(x, y)
-        if grab is None:
+        if grab is None and self._orbit is None:
             return None
+        self._last_px = (x, y)
+        if grab is None:  # empty space: turn the view
+            self.grab = Grab("view")
+            self._notify("press")
+            return "view"
         self.grab = grab
         self._press_px = np.array([x, y], dtype=float)
-        self._last_px = (x, y)
         self._press_camera = self.camera()
         if grab.kind == "target":
             dt = np.linalg.norm(self.target - self.end_point)
@@ -622,6 +700,12 @@ class DragController3D(_Controller):
         """The mouse moved to pixel ``(x, y)``: the grabbed point moves parallel to the screen plane."""
         if self.closed or self.grab is None or not (np.isfinite(x) and np.isfinite(y)):
             return
+        if self.grab.kind == "view":
+            lx, ly = self._last_px
+            self._last_px = (x, y)
+            self._orbit(x - lx, y - ly)
+            self._notify("view")
+            return
         goal = drag_in_screen_plane(self._anchor, self._press_px, [x, y], *self._press_camera)
         self._last_px = (x, y)
         if np.all(np.isfinite(goal)):
@@ -630,6 +714,9 @@ class DragController3D(_Controller):
     def release(self) -> None:
         super().release()
         self._press_px = self._press_camera = self._anchor = self._last_px = None
+        if self._rotation_disabled:  # give the mouse back to mplot3d's rotation
+            self._rotation_disabled = False
+            self.axes.mouse_init()
 
     # -- matplotlib event adapters --------------------------------------------------------------
     def on_press(self, event) -> None:
@@ -639,7 +726,8 @@ class DragController3D(_Controller):
         if self.axes is not None and event.inaxes is not self.axes:
             return
         if self.press_px(event.x, event.y) is not None and self.axes is not None:
-            self.axes.button_pressed = None  # set by Axes3D's own press handler, which ran first
+            self.axes.disable_mouse_rotation()  # Axes3D's own press handler ran first: stop it for this drag
+            self._rotation_disabled = True
 
     def on_motion(self, event) -> None:
         """``motion_notify_event``: drag (anywhere on the canvas); no button held ends the drag."""
@@ -656,9 +744,9 @@ class DragController3D(_Controller):
         """``button_release_event`` (anywhere); its position counts as a last motion."""
         if self.closed or self.grab is None or event.button != LEFT:
             return
-        if event.x is not None and event.y is not None and self._last_px is not None \
-                and (event.x, event.y) != tuple(self._last_px):
-            self.drag_px(event.x, event.y)
-        self.release()
+        if event.x is None or event.y is None:
+            self.release()
+        else:
+            self.release_px(event.x, event.y)
 
     connect = DragController2D.connect

@@ -298,11 +298,11 @@ def test_3d_pull_a_link_under_the_mouse_parallel_to_the_screen():
     _event(fig, "button_press_event", *start)
     assert ctl.grab is not None and ctl.grab.kind == "link" and ctl.grab.link[0] == 2
     i, s = ctl.grab.link
-    assert ax.button_pressed is None  # the pick stopped mplot3d's rotation
     anchor = arm.point_on_link(q0, i, s)
     end_px = start + np.array([-20.0, 16.0])
     for k in range(1, 9):
         _event(fig, "motion_notify_event", *(start + (end_px - start) * k / 8))
+    assert (ax.elev, ax.azim) == (25, -60)  # the pick stopped mplot3d's rotation for this drag
     _event(fig, "button_release_event", *end_px)
     goal = drag_in_screen_plane(anchor, start, end_px, *axes3d_camera(ax))
     pulled = arm.point_on_link(ctl.q, i, s)
@@ -330,11 +330,11 @@ def test_3d_drag_target_and_picking_after_rotating_the_view():
         _event(fig, "button_release_event", *end_px)
         np.testing.assert_allclose(_win(ax, ctl.target), anchor_px + end_px - start, atol=0.01)
         np.testing.assert_allclose(ctl.end_point, ctl.target, atol=TOL)
-    # a press on empty space grabs nothing and leaves the rotation to mplot3d
+    # a press on empty space grabs nothing and leaves the rotation to mplot3d (given back after the drags)
     corner = (ax.bbox.x0 + 5, ax.bbox.y0 + 5)
-    _event(fig, "button_press_event", *corner)
-    assert ctl.grab is None and ax.button_pressed == MouseButton.LEFT
-    _event(fig, "button_release_event", *corner)
+    view = (ax.elev, ax.azim)
+    _drag(fig, [corner, (corner[0] + 30, corner[1] + 5), (corner[0] + 60, corner[1] + 10)])
+    assert ctl.grab is None and (ax.elev, ax.azim) != view
     plt.close(fig)
 
 
@@ -355,3 +355,83 @@ def test_release_position_counts_as_a_last_motion(setup2d):
     want = ax.transData.inverted().transform(final) + offset
     np.testing.assert_allclose(ctl.target, want, atol=1e-9)
     np.testing.assert_allclose(ctl.end_point, want, atol=TOL)
+
+
+# ------------------------------------------------------------------- window pixels (the browser canvas)
+def test_2d_pixel_path_puts_the_grabbed_point_under_the_mouse():
+    """pixel -> ray_through_pixel -> the plane z = 0 -> pick -> drag_in_screen_plane -> solve."""
+    from course.views import PlaneView
+
+    arm = planar_chain([1.0, 0.8, 0.5])
+    view = PlaneView.around(arm, size=(400, 400))
+    ctl = DragController2D(arm, q0=[0.4, 0.5, 0.3], camera=view.camera)
+    cam = view.camera()
+
+    def px(world):
+        return project(np.append(world, 0.0), *cam)[:2]
+
+    start = px(ctl.end_point)
+    assert ctl.press_px(*start) == "target"
+    np.testing.assert_allclose(ctl.world_from_px(*start), ctl.end_point, atol=1e-9)
+    goal_px = start + [-35.0, -20.0]
+    for k in range(1, 6):
+        ctl.drag_px(*(start + (goal_px - start) * k / 5))
+    ctl.release_px(*goal_px)
+    np.testing.assert_allclose(px(ctl.target), goal_px, atol=1e-6)  # the target is under the mouse
+    np.testing.assert_allclose(ctl.end_point, ctl.target, atol=TOL)
+    # a link, pulled 10 pixels off its middle: the grabbed point keeps its offset to the mouse
+    mid = arm.point_on_link(ctl.q, 1, 0.5)
+    press = px(mid) + [2.0, -1.0]
+    assert ctl.press_px(*press) == "link"
+    i, s = ctl.grab.link
+    grabbed_px = px(arm.point_on_link(ctl.q, i, s))
+    ctl.drag_px(*(press + [-20.0, 25.0]))
+    ctl.release_px(*(press + [-30.0, 30.0]))  # the release counts as a last motion
+    np.testing.assert_allclose(px(arm.point_on_link(ctl.q, i, s)), grabbed_px + [-30.0, 30.0], atol=1e-3)
+    # tolerance is in pixels: 9 px off the end point picks it, 30 px off is empty space (the target jumps)
+    end_px = px(ctl.end_point)
+    assert ctl.press_px(*(end_px + [0.0, 9.0])) == "target" and ctl.grab.offset is not None
+    ctl.release()
+    spot = end_px + [30.0, 30.0]
+    assert ctl.press_px(*spot) == "target"
+    ctl.release_px(*spot)
+    np.testing.assert_allclose(px(ctl.target), spot, atol=1e-6)
+    # NaN pixels and a controller without a camera
+    assert ctl.press_px(float("nan"), 3.0) is None
+    with pytest.raises(ValueError, match="no camera"):
+        DragController2D(arm).press_px(1.0, 2.0)
+    with pytest.raises(TypeError, match="camera must be a callable"):
+        DragController2D(arm, camera=cam)
+
+
+def test_3d_empty_space_turns_the_view_and_the_next_press_uses_it():
+    from course.views import OrbitView
+
+    arm = _arm3d()
+    view = OrbitView.around(arm, size=(400, 400))
+    ctl = DragController3D(arm, q0=[0.3, -0.6, 0.8, 0.2], camera=view.camera, orbit=view.orbit)
+    readout, q = ctl.readout(), ctl.q.copy()
+    changes = []
+    ctl.observe(lambda c, what: changes.append(what))
+    az = view.azimuth_deg
+    assert ctl.press_px(3.0, 3.0) == "view"
+    ctl.drag_px(23.0, 3.0)
+    ctl.drag_px(43.0, 13.0)
+    ctl.release_px(43.0, 13.0)
+    assert view.azimuth_deg == pytest.approx(az - 40 * view.degrees_per_pixel)
+    assert changes == ["press", "view", "view", "release"]
+    assert np.array_equal(ctl.q, q) and ctl.readout() == readout  # turning the view solves nothing
+    # a link under the mouse in the turned view
+    p = arm.point_on_link(ctl.q, 2, 0.5)
+    x, y = project(p, *view.camera())[:2]
+    assert ctl.press_px(x, y) == "link" and ctl.grab.link[0] == 2
+    ctl.drag_px(x + 12.0, y - 9.0)
+    ctl.release_px(x + 12.0, y - 9.0)
+    (grab, goal) = ctl._last
+    i, s = grab.link
+    # the goal moved with the mouse, parallel to the screen; the solver pulled the point there if it could
+    np.testing.assert_allclose(project(goal, *view.camera())[:2],
+                               project(arm.point_on_link(q, i, s), *view.camera())[:2] + [12.0, -9.0], atol=1e-6)
+    assert ctl.readout().error == pytest.approx(np.linalg.norm(arm.point_on_link(ctl.q, i, s) - goal))
+    with pytest.raises(TypeError, match="orbit must be a callable"):
+        DragController3D(arm, camera=view.camera, orbit=1)

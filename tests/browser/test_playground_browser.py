@@ -1,9 +1,18 @@
-"""A real JupyterLab and a real Chromium: run the Playground notebook, drag a link and the target with the mouse.
+"""A real JupyterLab (and Notebook 7) and a real Chromium: drag the playgrounds' arms with the mouse.
 
-Asserts that the readout reports the new positions and that the canvas pixels changed where
-the arm moved; measures mousemove -> next canvas frame (and -> readout change) with
-``performance.now()`` in the page, prints a table and writes it as JSON to
-``COURSE_LATENCY_JSON`` when that is set (``benchmarks/bench_interaction.py`` prints it).
+The playgrounds draw on the geometry canvas (course.canvas: an anywidget). The page records,
+with ``performance.now()`` in an init script, every pointer move over a canvas and every
+frame the canvas draws (its ``course-frame`` event says which pointer event the frame
+answers: its time stamp and position). For each mouse move, the latency is the time to the
+first frame that shows that move or a later one. The same run measures a trivial ipympl
+figure (a line following the mouse, mousemove -> next ``drawImage``) as the reference. The
+table is printed and, when ``COURSE_LATENCY_JSON`` is set, written there as JSON (with a
+markdown copy beside it); ``benchmarks/bench_interaction.py`` prints it too.
+
+Asserted: the arm follows (readouts and pixels), the targets of issue 14 (median <= 16 ms,
+worst <= 50 ms per drag), 200 moves 2 ms apart leave no backlog (the last frame shows the
+last position within 100 ms of the last move), the 3D view turns when empty space is dragged
+and picking works in the new view, and the widget works in Notebook 7.
 """
 
 from __future__ import annotations
@@ -11,261 +20,115 @@ from __future__ import annotations
 import json
 import os
 import re
+import shutil
 import statistics
+from pathlib import Path
 
 import numpy as np
 import pytest
 
 pytestmark = pytest.mark.browser
 
+HERE = Path(__file__).resolve().parent
 NOTEBOOK = "playground_fixture.ipynb"
-MOVES = 12          # mouse moves per drag (>= 10)
-# > ipympl's 33 ms mousemove throttle, so no move is dropped; and longer than a frame takes,
-# so "the next frame after a move" is the frame of that move, not a late one of the move before
-MOVE_GAP_MS = int(os.environ.get("COURSE_LATENCY_GAP_MS", "150"))
+REFERENCE = "ipympl_reference.ipynb"
+MOVES = 12          # mouse moves per drag
+MOVE_GAP_MS = 50    # longer than a frame should take, so each move is measured on its own (no self-made queue)
+REFERENCE_GAP_MS = 100  # > ipympl's 33 ms mousemove throttle, so none of its moves is dropped
+RAPID_MOVES, RAPID_GAP_MS = 200, 2.0
 TIMEOUT_MS = 90_000
+MEDIAN_MS, WORST_MS, BACKLOG_MS = 16.0, 50.0, 100.0  # the targets of issue 14
 
-# Timestamps in the page: mouse moves over a figure, image frames drawn on a figure's
-# canvas (ipympl draws each PNG it receives with drawImage), and readout text changes.
 INIT_SCRIPT = """
 (() => {
-  const rec = {moves: [], frames: [], labels: []};
+  const rec = {moves: [], frames: [], images: []};
   window.__course = rec;
-  const inFigure = (el) => !!(el && el.closest && el.closest('.jupyter-matplotlib'));
-  document.addEventListener('mousemove', (e) => { if (inFigure(e.target)) rec.moves.push(performance.now()); }, true);
+  const widgetOf = (el) => {
+    const all = Array.from(document.querySelectorAll('.course-canvas'));
+    return all.indexOf(el.closest('.course-canvas'));
+  };
+  document.addEventListener('pointermove', (e) => {
+    const el = e.target;
+    if (!el || !el.closest) return;
+    if (el.closest('.course-canvas')) rec.moves.push({t: e.timeStamp, w: widgetOf(el)});
+    else if (el.closest('.jupyter-matplotlib')) rec.moves.push({t: e.timeStamp, w: -1});
+  }, true);
+  document.addEventListener('course-frame', (e) => {
+    rec.frames.push(Object.assign({t: performance.now(), w: widgetOf(e.target)}, e.detail));
+  }, true);
   const draw = CanvasRenderingContext2D.prototype.drawImage;
   CanvasRenderingContext2D.prototype.drawImage = function (...args) {
-    try { if (inFigure(this.canvas)) rec.frames.push(performance.now()); } catch (e) {}
+    try {
+      if (this.canvas.closest && this.canvas.closest('.jupyter-matplotlib')) rec.images.push(performance.now());
+    } catch (e) {}
     return draw.apply(this, args);
   };
-  const watch = () => new MutationObserver((records) => {
-    for (const r of records) {
-      const el = r.target.nodeType === 1 ? r.target : r.target.parentElement;
-      if (el && el.closest && el.closest('.course-readout')) { rec.labels.push(performance.now()); break; }
-    }
-  }).observe(document, {subtree: true, childList: true, characterData: true});
-  watch();
 })();
 """
 
-# Pixels of the image canvas (nth(0); the top canvas only takes the mouse) in small squares.
-REGIONS_JS = """
+# Pointer moves dispatched from the page, ``gap`` ms apart, yielding to the event loop between
+# them (a MessageChannel, not setTimeout, whose nested calls are clamped to 4 ms). Resolves when done.
+RAPID_JS = """
+([canvas, path, gap]) => new Promise((resolve) => {
+  const box = canvas.getBoundingClientRect();
+  const channel = new MessageChannel();
+  let k = 0, next = 0;
+  channel.port1.onmessage = () => {
+    if (k >= path.length) { resolve(k); return; }
+    if (performance.now() >= next) {
+      const [x, y] = path[k++];
+      canvas.dispatchEvent(new PointerEvent('pointermove', {clientX: box.left + x, clientY: box.top + y,
+        bubbles: true, pointerId: 1, pointerType: 'mouse', buttons: 1}));
+      next = performance.now() + gap;  // no catching up after a late tick: always at least gap apart
+    }
+    channel.port2.postMessage(0);
+  };
+  channel.port2.postMessage(0);
+})
+"""
+
+PIXELS_JS = """
 ([canvas, centers, r]) => {
   const ratio = canvas.width / canvas.clientWidth;
   const ctx = canvas.getContext('2d');
-  return centers.map(([x, y]) => {
-    const d = ctx.getImageData(Math.round(x * ratio) - r, Math.round(y * ratio) - r, 2 * r + 1, 2 * r + 1).data;
-    return Array.from(d);
-  });
+  return centers.map(([x, y]) => Array.from(
+    ctx.getImageData(Math.round(x * ratio) - r, Math.round(y * ratio) - r, 2 * r + 1, 2 * r + 1).data));
 }
 """
 
 NUMBER = r"(-?\d+\.\d+)"
 LINK_RE = re.compile(rf"link (\d+) at {NUMBER} \({NUMBER}, {NUMBER}\)")
 TARGET_RE = re.compile(rf"target \({NUMBER}, {NUMBER}\) \| end \({NUMBER}, {NUMBER}\) \| error {NUMBER}")
+DONE_RE = re.compile(rf"^target \({NUMBER}, {NUMBER}\) \| end \({NUMBER}, {NUMBER}\) \| error {NUMBER}")  # a target drag
+DONE3D_RE = re.compile(rf"^target \({NUMBER}, {NUMBER}, {NUMBER}\) .* error {NUMBER}")
+LINK3D_RE = re.compile(rf"link (\d+) at {NUMBER} \({NUMBER}, {NUMBER}, {NUMBER}\) \|.* error {NUMBER}")
 
 
-def _world(affine, px):
-    """CSS pixel (from the canvas' top-left) -> world, inverting the 2 x 3 affine from pixel_info()."""
-    A = np.asarray(affine)
-    return np.linalg.solve(A[:, :2], np.asarray(px, dtype=float) - A[:, 2])
-
-
-def _pixel(affine, xy):
-    A = np.asarray(affine)
-    return A[:, :2] @ np.asarray(xy, dtype=float) + A[:, 2]
-
-
-def _wait_for_text(locator, pattern, timeout_s=30.0, page=None):
-    """Poll the locator's text until ``pattern`` matches; return the match."""
-    deadline = timeout_s * 1000
-    waited = 0
-    text = ""
-    while waited <= deadline:
-        text = locator.inner_text()
-        m = pattern.search(text)
-        if m:
-            return m, text
-        page.wait_for_timeout(100)
-        waited += 100
-    raise AssertionError(f"readout never matched {pattern.pattern!r}; last text: {text!r}")
-
-
-def _settled(locator, page, pattern, *, quiet_ms=600, timeout_s=30.0):
-    """Wait until the readout matches and stops changing (the release's settle solve has arrived)."""
-    m, last = _wait_for_text(locator, pattern, timeout_s, page)
-    stable = 0
-    waited = 0
-    while stable < quiet_ms and waited < timeout_s * 1000:
-        page.wait_for_timeout(100)
-        waited += 100
-        text = locator.inner_text()
-        if text == last:
-            stable += 100
-        else:
-            last, stable = text, 0
-    return pattern.search(last), last
-
-
-def _drag(page, canvas, start_px, end_px):
-    """Press at start, MOVES moves spaced MOVE_GAP_MS to end, release: real mouse events.
-
-    Positions are relative to the canvas, whose box is read again after the press: the press
-    makes the cell active and JupyterLab may scroll it a few pixels.
-    """
-    box = canvas.bounding_box()
-    page.mouse.move(box["x"] + start_px[0], box["y"] + start_px[1])
-    page.wait_for_timeout(150)
-    page.mouse.down()
-    page.wait_for_timeout(150)
-    box = canvas.bounding_box()
-    x0, y0 = box["x"] + start_px[0], box["y"] + start_px[1]
-    x1, y1 = box["x"] + end_px[0], box["y"] + end_px[1]
-    t_moves = []
-    for k in range(1, MOVES + 1):
-        page.mouse.move(x0 + (x1 - x0) * k / MOVES, y0 + (y1 - y0) * k / MOVES)
-        t_moves.append(page.evaluate("performance.now()"))
-        page.wait_for_timeout(MOVE_GAP_MS)
-    page.wait_for_timeout(400)
-    page.mouse.up()
-    return t_moves
-
-
-def _page_moves(page, fallback):
-    """The drag's mousemove times as the page's listener saw them (the last MOVES), else the driver's."""
-    seen = page.evaluate("window.__course.moves.slice()")
-    return seen[-MOVES:] if len(seen) >= MOVES else fallback
-
-
-def _latencies(moves, events):
-    """For each mouse move, the time to the first later event (frame drawn / label changed), ms."""
-    out = []
-    events = sorted(events)
-    for t in moves:
-        later = [e - t for e in events if e > t]
-        if later:
-            out.append(later[0])
-    return out
-
-
-def _settle_pixels(page, read, before, *, threshold=15, timeout_s=10.0):
-    """Read the regions until every one changed by more than ``threshold`` (frames may trail the readout)."""
-    after = read()
-    for _ in range(int(timeout_s * 10)):
-        if all(_changed(b, a) > threshold for b, a in zip(before, after, strict=True)):
+# -- page helpers --------------------------------------------------------------------------------------
+def _run_all(page, url, markers, *, lab=True):
+    """Open the notebook, Run All, and wait until every marker is printed and the kernel is idle again."""
+    page.goto(url)
+    if lab:  # the kernel must exist and be idle before Run All, else the click does nothing
+        page.locator(".jp-StatusBar-TextItem", has_text=re.compile(r"\| Idle")).first.wait_for(timeout=TIMEOUT_MS)
+    else:
+        page.locator(".jp-Notebook").first.wait_for(timeout=TIMEOUT_MS)
+    last = page.locator(".jp-OutputArea-output", has_text=markers[-1]).first
+    for attempt in range(3):
+        dialog = page.locator(".jp-Dialog .jp-mod-accept")  # e.g. "Select Kernel" when the session is new
+        if dialog.count():
+            dialog.first.click()
+        page.locator(".lm-MenuBar-itemLabel", has_text=re.compile(r"^Run$")).first.click()
+        page.locator('.lm-Menu-item[data-command="runmenu:run-all"]').click()
+        try:
+            last.wait_for(timeout=TIMEOUT_MS)
             break
-        page.wait_for_timeout(100)
-        after = read()
-    return after
-
-
-def _changed(before, after):
-    """Mean absolute RGB change of a square of pixels (0..255)."""
-    a = np.asarray(before, dtype=float).reshape(-1, 4)[:, :3]
-    b = np.asarray(after, dtype=float).reshape(-1, 4)[:, :3]
-    return float(np.abs(a - b).mean())
-
-
-def test_drag_link_and_target_in_jupyterlab(lab, page, capsys):
-    page.add_init_script(INIT_SCRIPT)
-    page.goto(lab.notebook_url(NOTEBOOK))
-    # the kernel must exist and be idle before Run All, else the click does nothing
-    page.locator(".jp-StatusBar-TextItem", has_text=re.compile(r"\| Idle")).first.wait_for(timeout=TIMEOUT_MS)
-    page.locator(".lm-MenuBar-itemLabel", has_text=re.compile(r"^Run$")).first.click()
-    page.locator('.lm-Menu-item[data-command="runmenu:run-all"]').click()
-
-    figure = page.locator(".jupyter-matplotlib").first
-    figure.wait_for(timeout=TIMEOUT_MS)
-    readout = page.locator(".course-readout").first
-    readout.wait_for(timeout=TIMEOUT_MS)
-    out = page.locator(".jp-OutputArea-output", has_text="PIXELS").first
-    out.wait_for(timeout=TIMEOUT_MS)
-    info = json.loads(out.inner_text().split("PIXELS", 1)[1].strip())
-    affine = info["affine"]
-    image = figure.locator("canvas").nth(0)
-    top = figure.locator("canvas").nth(1)
-    page.wait_for_function("c => c.width > 0", arg=image.element_handle(), timeout=TIMEOUT_MS)
-    page.wait_for_timeout(500)  # the first full frame
-    box = top.bounding_box()
-    assert box is not None and box["width"] > 100
-    assert abs(box["width"] - info["size"][0]) < 2 and abs(box["height"] - info["size"][1]) < 2, (box, info["size"])
-
-    def regions(centers):
-        return page.evaluate(REGIONS_JS, [image.element_handle(), [list(map(float, c)) for c in centers], 4])
-
-    # --- drag 1: pull the middle of link 3 -------------------------------------------------------------------
-    start = np.round(info["links"][2])
-    base = _pixel(affine, [0.0, 0.0])
-    end = start + 0.4 * (base - start) + np.array([-30.0, 0.0])  # within reach of that point
-    before = regions([start, end])
-    page.evaluate("window.__course.frames.length = 0; window.__course.moves.length = 0; "
-                  "window.__course.labels.length = 0")
-    t_link = _drag(page, top, start, end)
-    m, text = _settled(readout, page, LINK_RE)
-    t_link = _page_moves(page, t_link)
-    frames_link = page.evaluate("window.__course.frames.slice()")
-    labels_link = page.evaluate("window.__course.labels.slice()")
-    assert m.group(1) == "3", text
-    assert abs(float(m.group(2)) - 0.5) < 0.1, text  # the press was within a pixel or two of the middle
-    pulled = np.array([float(m.group(3)), float(m.group(4))])
-    # the pulled point is under the mouse: within the press's distance to the link plus pixel rounding
-    assert np.linalg.norm(_pixel(affine, pulled) - end) < 3.0, (text, _pixel(affine, pulled), end)
-    after = _settle_pixels(page, lambda: regions([start, end]), before)
-    assert _changed(before[0], after[0]) > 15, "the arm did not leave where the link was"
-    assert _changed(before[1], after[1]) > 15, "the arm was not drawn where the link was pulled"
-
-    # --- drag 2: the target, from the end point ----------------------------------------------------------------
-    m, text = _wait_for_text(readout, TARGET_RE, page=page)
-    end_world = np.array([float(m.group(3)), float(m.group(4))])
-    start = np.round(_pixel(affine, end_world))
-    toward_base = _pixel(affine, [0.0, 0.0]) - start
-    end = start + 0.3 * toward_base + np.array([0.0, 25.0])
-    before = regions([start, end])
-    page.evaluate("window.__course.frames.length = 0; window.__course.moves.length = 0; "
-                  "window.__course.labels.length = 0")
-    t_target = _drag(page, top, start, end)
-    m, text = _settled(readout, page, TARGET_RE)
-    t_target = _page_moves(page, t_target)
-    frames_target = page.evaluate("window.__course.frames.slice()")
-    labels_target = page.evaluate("window.__course.labels.slice()")
-    target = np.array([float(m.group(1)), float(m.group(2))])
-    arm_end = np.array([float(m.group(3)), float(m.group(4))])
-    assert np.linalg.norm(_pixel(affine, target) - end) < 3.0, (text, _pixel(affine, target), end)  # under the mouse
-    np.testing.assert_allclose(arm_end, target, atol=1e-3, err_msg=text)  # and the arm got there
-    after = _settle_pixels(page, lambda: regions([start, end]), before)
-    assert _changed(before[0], after[0]) > 15, "the end of the arm did not move away"
-    assert _changed(before[1], after[1]) > 15, "the end of the arm was not drawn at the new place"
-
-    # --- latency table --------------------------------------------------------------------------------------------
-    rows = []
-    for name, moves, frames, labels in (("link 3", t_link, frames_link, labels_link),
-                                        ("target", t_target, frames_target, labels_target)):
-        lf = _latencies(moves, frames)
-        ll = _latencies(moves, labels)
-        assert len(lf) >= MOVES - 1, f"{name}: only {len(lf)} frames followed {len(moves)} moves"
-        rows.append({"drag": name, "moves": len(moves), "frames": len(frames),
-                     "frame_median_ms": statistics.median(lf), "frame_worst_ms": max(lf),
-                     "label_median_ms": statistics.median(ll) if ll else float("nan"),
-                     "label_worst_ms": max(ll) if ll else float("nan")})
-    table = ["", "browser: mousemove -> next canvas frame / readout change, 7-link Playground (pinv), "
-             f"{MOVES} moves {MOVE_GAP_MS} ms apart",
-             "| drag | moves | frames | frame median ms | frame worst ms | label median ms | label worst ms |",
-             "|---|---|---|---|---|---|---|"]
-    table += [f"| {r['drag']} | {r['moves']} | {r['frames']} | {r['frame_median_ms']:.0f} | {r['frame_worst_ms']:.0f} | "
-              f"{r['label_median_ms']:.0f} | {r['label_worst_ms']:.0f} |" for r in rows]
-    with capsys.disabled():
-        print("\n".join(table))
-    path = os.environ.get("COURSE_LATENCY_JSON")
-    if path:
-        with open(path, "w") as f:
-            json.dump({"moves": MOVES, "gap_ms": MOVE_GAP_MS, "rows": rows}, f, indent=1)
-
-
-def _run_all(lab, page, notebook):
-    page.goto(lab.notebook_url(notebook))
-    page.locator(".jp-StatusBar-TextItem", has_text=re.compile(r"\| Idle")).first.wait_for(timeout=TIMEOUT_MS)
-    page.locator(".lm-MenuBar-itemLabel", has_text=re.compile(r"^Run$")).first.click()
-    page.locator('.lm-Menu-item[data-command="runmenu:run-all"]').click()
+        except Exception:
+            if attempt == 2:
+                raise
+            page.keyboard.press("Escape")
+    if lab:
+        page.locator(".jp-StatusBar-TextItem", has_text=re.compile(r"\| Idle")).first.wait_for(timeout=TIMEOUT_MS)
+    page.wait_for_timeout(500)
 
 
 def _printed(page, marker, previous=None, timeout_s=60.0):
@@ -280,57 +143,321 @@ def _printed(page, marker, previous=None, timeout_s=60.0):
     raise AssertionError(f"no new output after {marker}")
 
 
-LINK3D_RE = re.compile(rf"link (\d+) at {NUMBER} \({NUMBER}, {NUMBER}, {NUMBER}\) \|.* error {NUMBER}")
+def _wait_for_text(locator, pattern, page, timeout_s=30.0):
+    text = ""
+    for _ in range(int(timeout_s * 10)):
+        text = locator.inner_text()
+        m = pattern.search(text)
+        if m:
+            return m, text
+        page.wait_for_timeout(100)
+    raise AssertionError(f"readout never matched {pattern.pattern!r}; last text: {text!r}")
 
 
-def test_playground3d_drag_a_link_rotate_and_pick_again(lab, page):
-    """3D: a link follows the mouse; a drag on empty space rotates the view; picking then still works."""
-    _run_all(lab, page, "playground3d_fixture.ipynb")
-    figure = page.locator(".jupyter-matplotlib").first
-    figure.wait_for(timeout=TIMEOUT_MS)
-    readout = page.locator(".course-readout").first
-    readout.wait_for(timeout=TIMEOUT_MS)
+def _settled(locator, page, pattern, *, quiet_ms=500, timeout_s=30.0):
+    """Wait until the readout matches and stops changing (the release's settle solve has arrived)."""
+    _, last = _wait_for_text(locator, pattern, page, timeout_s)
+    stable = waited = 0
+    while stable < quiet_ms and waited < timeout_s * 1000:
+        page.wait_for_timeout(100)
+        waited += 100
+        text = locator.inner_text()
+        stable, last = (stable + 100, last) if text == last else (0, text)
+    return pattern.search(last), last
+
+
+def _pixel(affine, xy):
+    A = np.asarray(affine)
+    return A[:, :2] @ np.asarray(xy, dtype=float) + A[:, 2]
+
+
+def _changed(before, after):
+    """Mean absolute RGB change of a square of pixels (0..255)."""
+    a = np.asarray(before, dtype=float).reshape(-1, 4)[:, :3]
+    b = np.asarray(after, dtype=float).reshape(-1, 4)[:, :3]
+    return float(np.abs(a - b).mean())
+
+
+def _reset_records(page):
+    page.evaluate("window.__course.moves.length = 0; window.__course.frames.length = 0; "
+                  "window.__course.images.length = 0")
+
+
+def _records(page):
+    return page.evaluate("({moves: window.__course.moves.slice(), frames: window.__course.frames.slice(), "
+                         "images: window.__course.images.slice()})")
+
+
+def _drag(page, canvas, start_px, end_px, *, moves=MOVES, gap_ms=MOVE_GAP_MS):
+    """Press at start, ``moves`` moves spaced ``gap_ms`` to end, release: real mouse events."""
+    canvas.scroll_into_view_if_needed()
+    box = canvas.bounding_box()
+    page.mouse.move(box["x"] + start_px[0], box["y"] + start_px[1])
+    page.wait_for_timeout(100)
+    page.mouse.down()
+    page.wait_for_timeout(150)
+    box = canvas.bounding_box()  # the press makes the cell active: JupyterLab may scroll it a little
+    x0, y0 = box["x"] + start_px[0], box["y"] + start_px[1]
+    x1, y1 = box["x"] + end_px[0], box["y"] + end_px[1]
+    for k in range(1, moves + 1):
+        page.mouse.move(x0 + (x1 - x0) * k / moves, y0 + (y1 - y0) * k / moves)
+        page.wait_for_timeout(gap_ms)
+    page.wait_for_timeout(300)
+    page.mouse.up()
+
+
+def _frame_latencies(records, widget):
+    """For each pointer move over ``widget``, ms to the first drawn frame that answers it or a later event."""
+    moves = [m["t"] for m in records["moves"] if m["w"] == widget]
+    frames = [f for f in records["frames"] if f["w"] == widget and f["drawn"] and f["eventTime"] is not None]
+    out = []
+    for t in moves:
+        later = [f["t"] - t for f in frames if f["eventTime"] >= t - 1e-6 and f["t"] >= t]
+        if later:
+            out.append(min(later))
+    sizes = [f["bytes"] for f in frames]
+    return out, sizes, len(frames)
+
+
+def _row(path, drag, moves, lat, sizes, frames):
+    return {"path": path, "drag": drag, "moves": moves, "frames": frames,
+            "median_ms": statistics.median(lat) if lat else float("nan"),
+            "worst_ms": max(lat) if lat else float("nan"),
+            "bytes_median": statistics.median(sizes) if sizes else 0, "bytes_max": max(sizes) if sizes else 0}
+
+
+def _table(rows, rapid):
+    lines = ["", f"browser: mousemove -> next frame showing it (JupyterLab + headless Chromium, kernel, server and "
+                 f"browser on this machine), {MOVES} moves {MOVE_GAP_MS} ms apart ({REFERENCE_GAP_MS} ms for ipympl)",
+             "| path | drag | moves | frames | median ms | worst ms | bytes/frame median | bytes/frame max |",
+             "|---|---|---|---|---|---|---|---|"]
+    lines += [f"| {r['path']} | {r['drag']} | {r['moves']} | {r['frames']} | {r['median_ms']:.1f} | "
+              f"{r['worst_ms']:.1f} | {r['bytes_median']:.0f} | {r['bytes_max']:.0f} |" for r in rows]
+    if rapid:
+        lines += ["", f"{RAPID_MOVES} moves {RAPID_GAP_MS:g} ms apart (7 links, target): moves made "
+                      f"{rapid['moves']}, sent to the kernel {rapid['sent']}, frames {rapid['frames']}; "
+                      f"median spacing {rapid['spacing_ms']:.1f} ms; last frame {rapid['last_frame_ms']:.1f} ms "
+                      f"after the last move, at ({rapid['last_xy'][0]:.1f}, {rapid['last_xy'][1]:.1f}) for a "
+                      f"last move at ({rapid['want_xy'][0]:.1f}, {rapid['want_xy'][1]:.1f})"]
+    return "\n".join(lines)
+
+
+# -- the tests ------------------------------------------------------------------------------------------
+@pytest.fixture(scope="module")
+def measurements():
+    return {"rows": [], "rapid": None}
+
+
+@pytest.fixture(scope="module")
+def course_page(lab, browser_context, request, artifacts_dir):
+    """One page for the 2D and 3D tests: the fixture notebook is run once (a screenshot is kept on failure)."""
+    pg = browser_context.new_page()
+    pg.add_init_script(INIT_SCRIPT)
+    _run_all(pg, lab.notebook_url(NOTEBOOK), ["PIXELS7", "PIXELS20", "PIXELS3D"])
+    failed = request.session.testsfailed
+    yield pg
+    if request.session.testsfailed > failed:
+        pg.screenshot(path=str(artifacts_dir / "playground_fixture.png"), full_page=True)
+    pg.close()
+
+
+def _rerun_cell(page, marker, printed):
+    """Run the cell printing ``marker`` again (in place) and return what it prints now."""
+    cell = page.locator(".jp-CodeCell", has=page.locator(".jp-InputArea", has_text=marker)).first
+    cell.locator(".jp-InputArea-editor").click()
+    page.keyboard.press("Control+Enter")  # run in place: no new cell
+    return _printed(page, marker, previous=printed)
+
+
+def _canvas(page, i):
+    widget = page.locator(".course-canvas").nth(i)
+    return widget, widget.locator("canvas").first, widget.locator(".course-readout").first
+
+
+def test_2d_playgrounds_follow_the_mouse_within_a_frame(course_page, measurements):
+    page = course_page
+    for index, marker, name in ((0, "PIXELS7", "2D, 7 links"), (1, "PIXELS20", "2D, 20 links")):
+        info, _ = _printed(page, marker)
+        widget, canvas, readout = _canvas(page, index)
+        canvas.wait_for(timeout=TIMEOUT_MS)
+        affine = info["affine"]
+
+        def pixels(centers, canvas=canvas):
+            return page.evaluate(PIXELS_JS, [canvas.element_handle(), [list(map(float, c)) for c in centers], 3])
+
+        # the middle of the third link, pulled toward the base
+        start = np.round(info["links"][2])
+        end = start + 0.35 * (_pixel(affine, [0.0, 0.0]) - start) + np.array([-25.0, 0.0])
+        before = pixels([start, end])
+        _reset_records(page)
+        _drag(page, canvas, start, end)
+        m, text = _settled(readout, page, LINK_RE)
+        records = _records(page)
+        assert m.group(1) == "3", text
+        assert abs(float(m.group(2)) - 0.5) < 0.1, text  # the press was within a pixel or two of the middle
+        pulled = np.array([float(m.group(3)), float(m.group(4))])
+        assert np.linalg.norm(_pixel(affine, pulled) - end) < 2.0, (text, _pixel(affine, pulled), end)
+        after = pixels([start, end])
+        assert _changed(before[0], after[0]) > 15, "the arm did not leave where the link was"
+        assert _changed(before[1], after[1]) > 15, "the arm was not drawn where the link was pulled"
+        measurements["rows"].append(_row("geometry canvas", f"{name}: link 3", MOVES, *_frame_latencies(records, index)))
+
+        # the target, from the end point
+        m, text = _wait_for_text(readout, TARGET_RE, page)
+        start = np.round(_pixel(affine, [float(m.group(3)), float(m.group(4))]))
+        end = start + 0.3 * (_pixel(affine, [0.0, 0.0]) - start) + np.array([0.0, 25.0])
+        _reset_records(page)
+        _drag(page, canvas, start, end)
+        m, text = _settled(readout, page, DONE_RE)
+        records = _records(page)
+        target = np.array([float(m.group(1)), float(m.group(2))])
+        np.testing.assert_allclose(_pixel(affine, target), end, atol=2.0, err_msg=text)  # under the mouse
+        np.testing.assert_allclose([float(m.group(3)), float(m.group(4))], target, atol=1e-3, err_msg=text)
+        measurements["rows"].append(_row("geometry canvas", f"{name}: target", MOVES,
+                                         *_frame_latencies(records, index)))
+
+    # 200 rapid moves: coalesced, no backlog. They are dispatched in the page, 2 ms apart (a real
+    # mouse through Playwright cannot be that fast on a loaded machine); the press and the
+    # release are real. The renderer handles them exactly as real moves (it reads clientX/Y).
+    info, _ = _printed(page, "PIXELS7")
+    widget, canvas, readout = _canvas(page, 0)
+    m, _ = _wait_for_text(readout, TARGET_RE, page)
+    start = np.round(_pixel(info["affine"], [float(m.group(3)), float(m.group(4))]))
+    canvas.scroll_into_view_if_needed()
+    box = canvas.bounding_box()
+    page.mouse.move(box["x"] + start[0], box["y"] + start[1])
+    page.mouse.down()
+    page.wait_for_timeout(300)
+    _reset_records(page)
+    k = np.arange(1, RAPID_MOVES + 1)
+    angle = 2 * np.pi * k / RAPID_MOVES
+    path = start + np.c_[40.0 * np.sin(angle), 40.0 * (1 - np.cos(angle)) + 0.3 * k]
+    page.evaluate(RAPID_JS, [canvas.element_handle(), path.tolist(), RAPID_GAP_MS])
+    last = path[-1]
+    page.wait_for_timeout(int(BACKLOG_MS) + 400)
+    records = _records(page)
+    page.mouse.move(box["x"] + last[0], box["y"] + last[1])
+    page.mouse.up()
+    moves = [mv["t"] for mv in records["moves"] if mv["w"] == 0]
+    frames = [f for f in records["frames"] if f["w"] == 0 and f["drawn"] and f["eventTime"] is not None]
+    assert len(moves) >= RAPID_MOVES * 0.95, f"only {len(moves)} of {RAPID_MOVES} moves reached the page"
+    final = frames[-1]
+    measurements["rapid"] = {"moves": len(moves), "sent": len({f["ack"] for f in frames}), "frames": len(frames),
+                             "spacing_ms": statistics.median(np.diff(moves)), "last_frame_ms": final["t"] - moves[-1],
+                             "last_xy": [final["x"], final["y"]], "want_xy": last.tolist()}
+    _write(measurements)
+    assert final["eventTime"] >= moves[-1] - 1e-6, "the last frame does not answer the last move"
+    np.testing.assert_allclose([final["x"], final["y"]], last, atol=0.5)
+    assert final["t"] - moves[-1] <= BACKLOG_MS, measurements["rapid"]
+    assert len(frames) < len(moves), "no move was coalesced: every move got its own frame"
+
+
+def test_3d_playground_drag_turn_the_view_and_pick_again(course_page, measurements):
+    page = course_page
     info, printed = _printed(page, "PIXELS3D")
-    image, top = figure.locator("canvas").nth(0), figure.locator("canvas").nth(1)
-    page.wait_for_function("c => c.width > 0", arg=image.element_handle(), timeout=TIMEOUT_MS)
-    page.wait_for_timeout(500)
+    widget, canvas, readout = _canvas(page, 2)
+    canvas.wait_for(timeout=TIMEOUT_MS)
+    w, h = info["size"]
 
     def snapshot():
-        return np.asarray(page.evaluate(REGIONS_JS, [image.element_handle(), [[info["size"][0] / 2,
-                                                                               info["size"][1] / 2]], 120])[0])
+        return np.asarray(page.evaluate(PIXELS_JS, [canvas.element_handle(), [[w / 2, h / 2]],
+                                                    int(min(w, h) / 2 - 2)])[0])
 
-    # pull the middle of link 3 (three joints before it: any nearby point is reachable)
-    start = np.round(info["links"][2])
+    # the target, from the end point, parallel to the screen
+    start = np.round(info["end"])
     before = snapshot()
-    _drag(page, top, start, start + np.array([-15.0, -12.0]))
-    m, text = _settled(readout, page, LINK3D_RE)
-    assert m.group(1) == "3" and float(m.group(6)) < 1e-3, text
-    for _ in range(50):
-        moved = snapshot()
-        if _changed(before, moved) > 0.5:
-            break
-        page.wait_for_timeout(100)
-    assert _changed(before, moved) > 0.5, "the canvas did not change where the arm moved"
+    _reset_records(page)
+    _drag(page, canvas, start, start + np.array([-20.0, 16.0]))
+    m, text = _settled(readout, page, DONE3D_RE)
+    records = _records(page)
+    assert float(m.group(4)) < 1e-3, text
+    assert _changed(before, snapshot()) > 0.2, "the canvas did not change where the arm moved"
+    measurements["rows"].append(_row("geometry canvas", "3D, 4 joints: target", MOVES,
+                                     *_frame_latencies(records, 2)))
 
-    # rotate the view: a drag on empty space is mplot3d's rotation, not a pick
-    _drag(page, top, np.round(info["empty"]), np.round(info["empty"]) + np.array([90.0, 0.0]))
-    for _ in range(100):  # full redraws, slower than blits: poll for up to 10 s
-        rotated = snapshot()
-        if _changed(moved, rotated) > 2.0:
-            break
-        page.wait_for_timeout(100)
-    assert _changed(moved, rotated) > 2.0, "the view did not rotate"
+    # the middle of link 3 (three joints before it: any nearby point is reachable), where it is now
+    info, printed = _rerun_cell(page, "PIXELS3D", printed)
+    start = np.round(info["links"][2])
+    _reset_records(page)
+    _drag(page, canvas, start, start + np.array([-18.0, -14.0]))
+    m, text = _settled(readout, page, LINK3D_RE)
+    records = _records(page)
+    assert m.group(1) == "3" and float(m.group(6)) < 1e-3, text
+    measurements["rows"].append(_row("geometry canvas", "3D, 4 joints: link 3", MOVES, *_frame_latencies(records, 2)))
+
+    # turn the view: a drag on empty space, done in the kernel (OrbitView), not a pick
+    moved = snapshot()
+    _drag(page, canvas, np.round(info["empty"]), np.round(info["empty"]) + np.array([90.0, 0.0]), moves=6)
+    page.wait_for_timeout(500)
+    assert _changed(moved, snapshot()) > 1.0, "the view did not turn"
     assert readout.inner_text() == text  # nothing was grabbed
 
     # ask the kernel where the links are now, then pick link 4 under the mouse in the new view
-    cell = page.locator(".jp-CodeCell", has=page.locator(".jp-InputArea", has_text="PIXELS3D")).first
-    cell.locator(".jp-InputArea-editor").click()
-    page.keyboard.press("Control+Enter")  # run in place: no new cell, no scrolling
-    info2, _ = _printed(page, "PIXELS3D", previous=printed)
-    top.scroll_into_view_if_needed()
-    page.wait_for_timeout(300)
+    info2, _ = _rerun_cell(page, "PIXELS3D", printed)
     assert np.linalg.norm(np.subtract(info2["links"][3], info["links"][3])) > 3  # the view changed
     start = np.round(info2["links"][3])
-    _drag(page, top, start, start + np.array([10.0, 8.0]))
+    _drag(page, canvas, start, start + np.array([10.0, 8.0]), moves=5)
     m, text = _settled(readout, page, LINK3D_RE)
     assert m.group(1) == "4" and float(m.group(6)) < 1e-3, text
+
+
+def test_reference_ipympl_figure_in_the_same_run(lab, page, measurements):
+    """A trivial ipympl figure (a line follows the mouse): the old path's floor, measured for the table."""
+    page.add_init_script(INIT_SCRIPT)
+    _run_all(page, lab.notebook_url(REFERENCE), ["REFERENCE"])
+    figure = page.locator(".jupyter-matplotlib").first
+    figure.wait_for(timeout=TIMEOUT_MS)
+    top = figure.locator("canvas").nth(1)
+    page.wait_for_function("c => c.width > 0", arg=figure.locator("canvas").nth(0).element_handle(),
+                           timeout=TIMEOUT_MS)
+    page.wait_for_timeout(800)
+    box = top.bounding_box()
+    _reset_records(page)
+    for k in range(MOVES):
+        page.mouse.move(box["x"] + box["width"] * (0.3 + 0.4 * k / MOVES), box["y"] + box["height"] / 2)
+        page.wait_for_timeout(REFERENCE_GAP_MS)
+    page.wait_for_timeout(400)
+    records = _records(page)
+    moves = [m["t"] for m in records["moves"] if m["w"] == -1]
+    lat = [min(t_img - t for t_img in records["images"] if t_img > t) for t in moves
+           if any(t_img > t for t_img in records["images"])]
+    assert len(moves) == MOVES and lat, f"{len(lat)} frames followed {len(moves)} moves"
+    measurements["rows"].append(_row("ipympl (reference)", "trivial figure: a line", len(moves), lat, [],
+                                     len(records["images"])))
+    _write(measurements)
+
+
+def test_latency_targets(measurements, capsys):
+    """Issue 14's targets, on the rows measured above (printed whatever the outcome)."""
+    rows = measurements["rows"]
+    with capsys.disabled():
+        print(_table(rows, measurements["rapid"]))
+    _write(measurements)
+    ours = [r for r in rows if r["path"] == "geometry canvas"]
+    assert len(ours) == 6, f"expected six measured drags (2D 7 and 20 links, 3D; target and link), got {len(ours)}"
+    slow = [r for r in ours if not (r["median_ms"] <= MEDIAN_MS and r["worst_ms"] <= WORST_MS)]
+    assert not slow, f"over the targets (median <= {MEDIAN_MS} ms, worst <= {WORST_MS} ms): {slow}"
+
+
+def _write(measurements):
+    path = os.environ.get("COURSE_LATENCY_JSON")
+    if path:
+        data = {"moves": MOVES, "gap_ms": MOVE_GAP_MS, **measurements}
+        Path(path).write_text(json.dumps(data, indent=1))
+        Path(path).with_suffix(".md").write_text(_table(measurements["rows"], measurements["rapid"]) + "\n")
+
+
+def test_the_widget_works_in_notebook7(lab, page):
+    """Notebook 7 (the classic-looking front end) loads anywidget's module and our canvas works there."""
+    shutil.copy(HERE / NOTEBOOK, lab.root / "notebook7.ipynb")
+    _run_all(page, f"{lab.url}/notebooks/notebook7.ipynb?token={lab.token}", ["PIXELS7", "PIXELS3D"], lab=False)
+    info, _ = _printed(page, "PIXELS7")
+    widget, canvas, readout = _canvas(page, 0)
+    canvas.wait_for(timeout=TIMEOUT_MS)
+    assert page.locator(".jp-NotebookPanel").count() >= 1 and "/notebooks/" in page.url
+    start = np.round(info["end"])
+    end = start + np.array([-30.0, 40.0])
+    _drag(page, canvas, start, end, moves=5)
+    m, text = _settled(readout, page, DONE_RE)
+    np.testing.assert_allclose(_pixel(info["affine"], [float(m.group(1)), float(m.group(2))]), end, atol=2.0,
+                               err_msg=text)
