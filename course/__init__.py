@@ -41,7 +41,7 @@ _LAZY = {
     "draw_chain": "plotting", "draw_target": "plotting", "draw_limits": "plotting",
     "draw_workspace": "plotting", "plot_convergence": "plotting", "animate": "plotting",
     # widgets (ipywidgets + anywidget)
-    "Playground": "widgets", "Playground3D": "widgets",
+    "Playground": "widgets", "Playground3D": "widgets", "PickingPlayground": "picking_playground",
 }
 
 __all__ = [

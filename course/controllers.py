@@ -36,7 +36,10 @@ import numpy as np
 
 from ._validate import as_finite, as_q, as_scalar
 from .chain import Chain
+from .pick_trace import PickTrace, scene_boxes, trace_pick
 from .picking import (
+    Node,
+    Ray,
     axes3d_camera,
     chain_scene,
     closest_on_segments,
@@ -45,10 +48,11 @@ from .picking import (
     intersect_sphere,
     pick,
     ray_through_pixel,
+    select,
 )
 from .solvers import DEFAULT_MAX_STEP, METHODS, solve
 
-__all__ = ["Grab", "Readout", "DragController2D", "DragController3D"]
+__all__ = ["Grab", "Readout", "DragController2D", "DragController3D", "Click", "PickController"]
 
 LEFT = 1  # matplotlib's MouseButton.LEFT == 1
 #: Solver iterations per motion event for the Jacobian methods and for the sweeps (CCD, FABRIK).
@@ -113,7 +117,30 @@ class Readout:
         return line
 
 
-class _Controller:
+class _Observable:
+    """Listeners called after every change, until :meth:`close`."""
+
+    def __init__(self):
+        self.closed = False
+        self._listeners: list[Callable] = []
+
+    def observe(self, callback: Callable) -> None:
+        """Call ``callback(controller, what)`` after every change (``what`` names it)."""
+        self._listeners.append(callback)
+
+    def _notify(self, what: str) -> None:
+        if self.closed:
+            return
+        for cb in list(self._listeners):
+            cb(self, what)
+
+    def close(self) -> None:
+        """Stop reacting: every later event is ignored (the figure was closed)."""
+        self.closed = True
+        self._listeners.clear()
+
+
+class _Controller(_Observable):
     """State and solver calls shared by the 2D and 3D controllers (world coordinates)."""
 
     def __init__(self, chain, q0=None, target=None, *, method="pinv", max_step=DEFAULT_MAX_STEP, iterations=None,
@@ -121,6 +148,7 @@ class _Controller:
                  pick_radius=None):
         if not isinstance(chain, Chain):
             raise TypeError(f"chain must be a course.Chain, got {type(chain).__name__}")
+        super().__init__()
         self.chain = chain
         self._methods = METHODS
         q0 = np.zeros(chain.n) if q0 is None else as_q(q0, chain.n, "q0", batch=False)
@@ -144,10 +172,8 @@ class _Controller:
         self.goal = None  # where the grabbed point is being pulled, world coordinates
         self.result = None
         self.message = ""
-        self.closed = False
         self._last = (None, None)  # the last finished drag: (grab, goal)
         self.events = 0
-        self._listeners: list[Callable] = []
         if self.limits:
             self.q = self._clip(self.q)
 
@@ -225,22 +251,10 @@ class _Controller:
             self.q = self._clip(self.q)
         self._notify("limits")
 
-    # -- observers -------------------------------------------------------------------------
-    def observe(self, callback: Callable) -> None:
-        """Call ``callback(controller, what)`` after every change (``what`` names it)."""
-        self._listeners.append(callback)
-
-    def _notify(self, what: str) -> None:
-        if self.closed:
-            return
-        for cb in list(self._listeners):
-            cb(self, what)
-
     def close(self) -> None:
         """Stop reacting: every later event is ignored (the figure was closed)."""
-        self.closed = True
+        super().close()
         self.grab = None
-        self._listeners.clear()
 
     # -- geometry --------------------------------------------------------------------------
     @property
@@ -750,3 +764,125 @@ class DragController3D(_Controller):
             self.release_px(event.x, event.y)
 
     connect = DragController2D.connect
+
+
+# ------------------------------------------------------------------------------------ picking by clicks
+@dataclass(frozen=True)
+class Click:
+    """What one click found: window pixel ``(x, y)``, the ``camera`` it was made with, the ``ray``
+    through it and the :class:`course.pick_trace.PickTrace` of ``pick`` (hit and boxes)."""
+
+    x: float
+    y: float
+    camera: tuple
+    ray: Ray
+    trace: PickTrace
+
+
+class PickController(_Observable):
+    """Click to pick in a scene; drag to turn the view. The lecture's selection, one click at a time.
+
+    Parameters
+    ----------
+    scene : Node
+        The hierarchical model (``chain_scene(chain, q, radius)`` for an arm).
+    camera : callable
+        ``camera() -> (modelview, projection, viewport)`` of the view the pixels come from.
+    orbit : callable, optional
+        ``orbit(dx_px, dy_px)`` turns the view; without it a drag does nothing.
+    region : (2,) floats
+        ``dx, dy`` of the pick region of the GL_SELECT emulation (``gluPickMatrix``), pixels.
+    click_tolerance : float
+        A press and release within this many pixels is a click; farther, a drag.
+
+    A click casts ``ray_through_pixel``, replays the pick box by box (:func:`course.pick_trace.trace_pick`,
+    whose hit is :func:`course.picking.pick`'s) and keeps the camera, so :meth:`records` can run
+    :func:`course.picking.select` for the same click later.
+
+    >>> from course.picking import Node, Sphere, look_at, perspective
+    >>> scene = Node("scene", None, [], [Node("ball", None, [Sphere([0, 0, 0], 1)])])
+    >>> cam = (look_at([0, 0, 5], [0, 0, 0], [0, 1, 0]), perspective(60, 1, 1, 10), (0, 0, 100, 100))
+    >>> ctl = PickController(scene, camera=lambda: cam)
+    >>> ctl.click_px(50, 50).trace.hit.path
+    ('scene', 'ball')
+    >>> [r.names for r in ctl.records()]
+    [('scene', 'ball')]
+    """
+
+    def __init__(self, scene, *, camera, orbit=None, region=(5.0, 5.0), click_tolerance: float = 3.0):
+        if not isinstance(scene, Node):
+            raise TypeError(f"scene must be a course.picking.Node, got {type(scene).__name__}")
+        for name, f in (("camera", camera), ("orbit", orbit)):
+            if f is not None and not callable(f):
+                raise TypeError(f"{name} must be a callable, got {f!r}")
+        if camera is None:
+            raise TypeError("camera must be a callable returning (modelview, projection, viewport)")
+        region = as_finite(region, "region", shape=(2,))
+        if np.any(region <= 0):
+            raise ValueError(f"region must be two pixel sizes > 0, got {region.tolist()}")
+        super().__init__()
+        self.scene = scene
+        self.boxes = scene_boxes(scene)
+        self._camera, self._orbit = camera, orbit
+        self.region = (float(region[0]), float(region[1]))
+        self.click_tolerance = as_scalar(click_tolerance, "click_tolerance", nonnegative=True)
+        self.click: Click | None = None
+        self._records = None
+        self._press = self._last_px = None
+        self._dragging = False
+
+    def camera(self):
+        """``(modelview, projection, viewport)`` of the current view."""
+        return self._camera()
+
+    def click_px(self, x, y) -> Click:
+        """A click at window pixel ``(x, y)`` (y from the bottom): the ray, the pick and its boxes."""
+        if self.closed:
+            return self.click
+        x, y = as_scalar(x, "x"), as_scalar(y, "y")
+        camera = tuple(self.camera())
+        ray = ray_through_pixel(x, y, *camera)
+        self.click = Click(x, y, camera, ray, trace_pick(self.scene, ray, boxes=self.boxes))
+        self._records = None
+        self._notify("click")
+        return self.click
+
+    def records(self) -> list:
+        """The GL_SELECT hit records of the last click (computed once): :func:`course.picking.select`."""
+        if self.click is None:
+            return []
+        if self._records is None:
+            c = self.click
+            self._records = select(self.scene, c.x, c.y, *self.region, *c.camera)
+        return self._records
+
+    # -- the mouse, in window pixels --------------------------------------------------------------
+    def press_px(self, x, y) -> None:
+        if self.closed or not (np.isfinite(x) and np.isfinite(y)):
+            return
+        self._press = self._last_px = (float(x), float(y))
+        self._dragging = False
+
+    def drag_px(self, x, y) -> None:
+        if self.closed or self._press is None or not (np.isfinite(x) and np.isfinite(y)):
+            return
+        if not self._dragging and np.hypot(x - self._press[0], y - self._press[1]) <= self.click_tolerance:
+            return
+        self._dragging = True
+        lx, ly = self._last_px
+        self._last_px = (float(x), float(y))
+        if self._orbit is not None:
+            self._orbit(x - lx, y - ly)
+            self._notify("view")
+
+    def release_px(self, x, y) -> None:
+        """A release: a click where the button went down, unless the mouse was dragged."""
+        if self.closed or self._press is None:
+            return
+        if np.isfinite(x) and np.isfinite(y):
+            self.drag_px(x, y)
+        press, dragged = self._press, self._dragging
+        self._press = self._last_px = None
+        self._dragging = False
+        if not dragged:
+            self.click_px(*press)

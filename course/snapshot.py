@@ -31,8 +31,11 @@ def _pt(px, dpi):
 def _style(styles, name, width, dpi):
     s = styles.get(name, {})
     stroke = s.get("stroke", "#000000")
-    return {"color": stroke, "alpha": s.get("alpha", 1.0), "lw": _pt(width if width else s.get("width", 1), dpi),
-            "solid_capstyle": "round" if s.get("cap") == "round" else "butt"}, s
+    style = {"color": stroke, "alpha": s.get("alpha", 1.0), "lw": _pt(width if width else s.get("width", 1), dpi),
+             "solid_capstyle": "round" if s.get("cap") == "round" else "butt"}
+    if s.get("dash"):
+        style["linestyle"] = (0, tuple(_pt(d, dpi) / style["lw"] for d in s["dash"]))  # dashes scale with width
+    return style, s
 
 
 def draw_items(ax, items, *, styles=None, dpi: float = 100.0) -> None:
@@ -69,7 +72,8 @@ def draw_items(ax, items, *, styles=None, dpi: float = 100.0) -> None:
                 ax.plot([x - h, x + h], [y - h, y + h], **line)
                 ax.plot([x - h, x + h], [y + h, y - h], **line)
         else:
-            patch = dict(edgecolor=line["color"], alpha=line["alpha"], lw=line["lw"], fill=False)
+            patch = dict(edgecolor=line["color"], alpha=line["alpha"], lw=line["lw"], fill=False,
+                         linestyle=line.get("linestyle", "solid"))
             if kind == "ring":
                 for x, y, r in p.reshape(-1, 3):
                     ax.add_patch(Circle((x, y), r, **patch))

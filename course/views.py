@@ -123,7 +123,7 @@ class OrbitView:
     ELEVATION_RANGE = (-89.0, 89.0)
 
     def __init__(self, center, radius, *, size=(500, 500), azimuth_deg=-60.0, elevation_deg=25.0,
-                 fovy_deg=35.0):
+                 fovy_deg=35.0, distance=None):
         self.center = as_finite(center, "center", shape=(3,))
         self.radius = as_scalar(radius, "radius", positive=True)
         self.size = _size(size)
@@ -135,8 +135,39 @@ class OrbitView:
         w, h = self.size
         half = np.deg2rad(self.fovy_deg) / 2.0
         half = min(half, np.arctan(np.tan(half) * w / h))  # the narrower direction decides
-        self.distance = self.radius / float(np.sin(half))
+        self.distance = (self.radius / float(np.sin(half)) if distance is None
+                         else as_scalar(distance, "distance", positive=True))
         self._camera = None
+
+    @classmethod
+    def from_camera(cls, camera, center, radius) -> OrbitView:
+        """A view that starts as ``camera`` = ``(modelview, projection, viewport)`` exactly, and orbits ``center``.
+
+        The eye, the field of view and the canvas size are read from the camera (a
+        ``gluPerspective`` projection, a viewport at (0, 0)); after the first :meth:`orbit` the
+        view is this class's own look-at with z up.
+
+        >>> from course.camera import look_at, perspective
+        >>> cam = (look_at([3, 0, 0], [0, 0, 0], [0, 0, 1]), perspective(40, 4 / 3, 1, 10), (0, 0, 640, 480))
+        >>> v = OrbitView.from_camera(cam, [0, 0, 0], 1.0)
+        >>> v.camera()[0] is cam[0], v.size, round(v.fovy_deg, 6), round(v.distance, 6)
+        (True, (640, 480), 40.0, 3.0)
+        """
+        from .picking import eye_position
+
+        M, P, vp = camera
+        vp = np.asarray(vp, dtype=float)
+        if vp.shape != (4,) or vp[0] != 0 or vp[1] != 0:
+            raise ValueError(f"camera's viewport must be (0, 0, width, height), got {vp.tolist()}")
+        if abs(P[3, 3]) > 0.5:
+            raise ValueError("camera's projection must be a perspective (gluPerspective), not orthographic")
+        offset = eye_position(M) - as_finite(center, "center", shape=(3,))
+        distance = float(np.linalg.norm(offset))
+        view = cls(center, radius, size=(vp[2], vp[3]), azimuth_deg=np.degrees(np.arctan2(offset[1], offset[0])),
+                   elevation_deg=np.degrees(np.arcsin(offset[2] / distance)),
+                   fovy_deg=np.degrees(2 * np.arctan(1.0 / P[1, 1])), distance=distance)
+        view._camera = (M, P, vp)  # until the first orbit
+        return view
 
     @classmethod
     def around(cls, chain, *, size=(500, 500), margin: float = 0.05, **angles) -> OrbitView:

@@ -78,65 +78,41 @@ def _close_tree(widget) -> None:
         w.close()
 
 
-class _PlaygroundBase:
-    """Shared by Playground and Playground3D: view, controller, drawing, canvas, controls, display."""
+def canvas_size(figsize, dpi) -> tuple:
+    """``figsize * dpi`` as whole pixels ``(width, height)``, each 100..4000.
 
-    _dim = 2
-    _usage = ("Drag the target (red cross) or any link; click empty space to move the target there. "
-              "FK mode: one slider per joint.")
+    >>> canvas_size((5.0, 4.0), 100)
+    (500, 400)
+    """
+    size = np.asarray(figsize, dtype=float) * float(dpi)
+    if size.shape != (2,) or not np.all(np.isfinite(size)) or np.any(size < 100) or np.any(size > 4000):
+        raise ValueError(f"figsize * dpi must be a canvas of 100..4000 pixels a side, got figsize={figsize!r}, "
+                         f"dpi={dpi!r}")
+    return tuple(int(round(v)) for v in size)
 
-    def __init__(self, chain, method="pinv", *, q0=None, target=None, max_step=DEFAULT_MAX_STEP, iterations=None,
-                 settle_iterations=300, limits=True, q_pref=None, weights=None, tol=1e-6, rcond=1e-3,
-                 show_singular_values=True, show_manipulability=False, show_workspace=False, show_limits=True,
-                 figsize=(5.0, 5.0), dpi=100, interactive=None, title=None):
-        if not isinstance(chain, Chain):
-            raise TypeError(f"chain must be a course.Chain, got {type(chain).__name__}")
-        if chain.dim != self._dim:
-            raise ValueError(f"{type(self).__name__} needs a {self._dim}D chain, got a {chain.dim}D chain")
-        size = np.asarray(figsize, dtype=float) * float(dpi)
-        if size.shape != (2,) or not np.all(np.isfinite(size)) or np.any(size < 100) or np.any(size > 4000):
-            raise ValueError(f"figsize * dpi must be a canvas of 100..4000 pixels a side, got figsize={figsize!r}, "
-                             f"dpi={dpi!r}")
+
+class _CanvasApp:
+    """A controller shown on the geometry canvas: drawing, pointer events, snapshot, static fallback.
+
+    Subclasses set ``view`` and ``controller`` (with ``press_px``, ``drag_px``, ``release_px`` and
+    ``observe``), then call :meth:`_start`; they give ``_background_items``, ``_chain_items``,
+    ``readout_text`` and, when live, ``_build_controls``.
+    """
+
+    def _start(self, interactive, title):
         self.interactive = has_interactive_front_end() if interactive is None else bool(interactive)
-        self.chain = chain
         self.title = None if title is None else str(title)
-        self.show_singular_values = bool(show_singular_values)
-        self.show_manipulability = bool(show_manipulability)
-        self.show_limits = bool(show_limits)
-        self.manipulability_scale = 0.3
-        self.view = self._make_view(chain, tuple(int(round(v)) for v in size))
-        self._workspace = display.workspace_points(chain) if show_workspace else None
-        self.controller = self._make_controller(chain, q0, target, method=method, max_step=max_step,
-                                                iterations=iterations, settle_iterations=settle_iterations,
-                                                tol=tol, rcond=rcond, limits=limits, q_pref=q_pref,
-                                                weights=weights)
         self._background = None
         self._in_pointer_event = False
         self._changed = False
         self.canvas = None
         self.controls = None
         self._controls = {}
-        self._sliders = []
         self.closed = False
         self.controller.observe(self._on_change)
         if self.interactive:
             self._build_canvas()
             self._build_controls()
-
-    # -- overridden by the 3D playground --------------------------------------------------------------
-    def _make_view(self, chain, size):
-        return PlaneView.around(chain, size=size)
-
-    def _make_controller(self, chain, q0, target, **options):
-        return DragController2D(chain, q0, target, camera=self.view.camera, **options)
-
-    def _background_items(self) -> list:
-        return display.background_2d(self.view, workspace=self._workspace)
-
-    def _chain_items(self) -> list:
-        return display.chain_items_2d(self.controller, self.view, show_limits=self.show_limits,
-                                      show_manipulability=self.show_manipulability,
-                                      manipulability_scale=self.manipulability_scale)
 
     # -- what is drawn ------------------------------------------------------------------------------
     def background(self) -> list:
@@ -149,17 +125,8 @@ class _PlaygroundBase:
         return self._background
 
     def items(self) -> list:
-        """The display list of the moving part (arm, target, limits, ...) for the current state."""
+        """The display list of the moving part for the current state."""
         return self._chain_items()
-
-    @property
-    def readout(self):
-        """The controller's current :class:`course.controllers.Readout`."""
-        return self.controller.readout()
-
-    def readout_text(self) -> str:
-        """The readout line, with or without the singular values as the checkbox says."""
-        return self.readout.text(singular_values=self.show_singular_values)
 
     def snapshot(self) -> dict:
         """Everything the canvas shows now: ``background``, ``items`` and ``readout``."""
@@ -173,8 +140,10 @@ class _PlaygroundBase:
             self._changed = True  # answered by one frame when the event is handled
             return
         self._redraw()
-        if what in ("reset", "mode", "release") and self.controller.fk_mode:
-            self._sync_sliders()
+        self._after_change(what)
+
+    def _after_change(self, what):
+        """What else a change outside a pointer event updates (the controls)."""
 
     def _redraw(self):
         """Put the current picture in the canvas' synced snapshot (after code or a control changed things)."""
@@ -207,16 +176,105 @@ class _PlaygroundBase:
             self.canvas.send_frame(ack=event.seq)
         if event.event == "up":
             self._redraw()
-            if ctl.fk_mode:
-                self._sync_sliders()
+            self._after_change("release")
 
-    # -- widgets --------------------------------------------------------------------------------------
     def _build_canvas(self):
         from .canvas import GeometryCanvas
 
         w, h = self.view.size
-        self.canvas = GeometryCanvas(width=w, height=h, styles=display.STYLES, snapshot=self.snapshot())
+        self.canvas = GeometryCanvas(width=w, height=h, styles=self._styles(), snapshot=self.snapshot())
         self.canvas.on_pointer(self._on_pointer)
+
+    def _styles(self) -> dict:
+        return display.STYLES
+
+    # -- display ----------------------------------------------------------------------------------------
+    def png(self) -> bytes:
+        """The current picture as PNG bytes, drawn by matplotlib from the same display lists."""
+        from .snapshot import png_of
+
+        return png_of(self.background(), self.items(), size=self.view.size, styles=self._styles())
+
+    def _repr_mimebundle_(self, include=None, exclude=None):
+        png = base64.b64encode(self.png()).decode("ascii")
+        if self.interactive and self.controls is not None and not self.closed:
+            bundle = dict(self.controls._repr_mimebundle_(include=include, exclude=exclude) or {})
+            bundle["image/png"] = png  # what an export without widget state falls back to
+            bundle["text/plain"] = self.readout_text()
+            return bundle
+        html_ = (f'<div class="course-playground-static"><img src="data:image/png;base64,{png}"/>'
+                 f'<div><code>{html.escape(self.readout_text())}</code></div><div><code>{HINT}</code></div></div>')
+        return {"text/html": html_, "image/png": png, "text/plain": HINT}
+
+    def close(self):
+        """Close the canvas and the controls and drop every callback; later events are ignored."""
+        if self.closed:
+            return
+        self.closed = True
+        self.controller.close()
+        if self.controls is not None:
+            _close_tree(self.controls)
+        if self.canvas is not None:
+            self.canvas.close()
+        self._controls = {}
+
+
+class _PlaygroundBase(_CanvasApp):
+    """Shared by Playground and Playground3D: view, controller, drawing, canvas, controls, display."""
+
+    _dim = 2
+    _usage = ("Drag the target (red cross) or any link; click empty space to move the target there. "
+              "FK mode: one slider per joint.")
+
+    def __init__(self, chain, method="pinv", *, q0=None, target=None, max_step=DEFAULT_MAX_STEP, iterations=None,
+                 settle_iterations=300, limits=True, q_pref=None, weights=None, tol=1e-6, rcond=1e-3,
+                 show_singular_values=True, show_manipulability=False, show_workspace=False, show_limits=True,
+                 figsize=(5.0, 5.0), dpi=100, interactive=None, title=None):
+        if not isinstance(chain, Chain):
+            raise TypeError(f"chain must be a course.Chain, got {type(chain).__name__}")
+        if chain.dim != self._dim:
+            raise ValueError(f"{type(self).__name__} needs a {self._dim}D chain, got a {chain.dim}D chain")
+        self.chain = chain
+        self.show_singular_values = bool(show_singular_values)
+        self.show_manipulability = bool(show_manipulability)
+        self.show_limits = bool(show_limits)
+        self.manipulability_scale = 0.3
+        self.view = self._make_view(chain, canvas_size(figsize, dpi))
+        self._workspace = display.workspace_points(chain) if show_workspace else None
+        self.controller = self._make_controller(chain, q0, target, method=method, max_step=max_step,
+                                                iterations=iterations, settle_iterations=settle_iterations,
+                                                tol=tol, rcond=rcond, limits=limits, q_pref=q_pref,
+                                                weights=weights)
+        self._sliders = []
+        self._start(interactive, title)
+
+    # -- overridden by the 3D playground --------------------------------------------------------------
+    def _make_view(self, chain, size):
+        return PlaneView.around(chain, size=size)
+
+    def _make_controller(self, chain, q0, target, **options):
+        return DragController2D(chain, q0, target, camera=self.view.camera, **options)
+
+    def _background_items(self) -> list:
+        return display.background_2d(self.view, workspace=self._workspace)
+
+    def _chain_items(self) -> list:
+        return display.chain_items_2d(self.controller, self.view, show_limits=self.show_limits,
+                                      show_manipulability=self.show_manipulability,
+                                      manipulability_scale=self.manipulability_scale)
+
+    @property
+    def readout(self):
+        """The controller's current :class:`course.controllers.Readout`."""
+        return self.controller.readout()
+
+    def readout_text(self) -> str:
+        """The readout line, with or without the singular values as the checkbox says."""
+        return self.readout.text(singular_values=self.show_singular_values)
+
+    def _after_change(self, what):
+        if what in ("reset", "mode", "release") and self.controller.fk_mode:
+            self._sync_sliders()
 
     def _build_controls(self):
         import ipywidgets as W
@@ -365,35 +423,9 @@ class _PlaygroundBase:
             info["affine"] = np.c_[ex - o, ey - o, o].tolist()
         return info
 
-    # -- display ----------------------------------------------------------------------------------------
-    def png(self) -> bytes:
-        """The current picture as PNG bytes, drawn by matplotlib from the same display lists."""
-        from .snapshot import png_of
-
-        return png_of(self.background(), self.items(), size=self.view.size)
-
-    def _repr_mimebundle_(self, include=None, exclude=None):
-        png = base64.b64encode(self.png()).decode("ascii")
-        if self.interactive and self.controls is not None and not self.closed:
-            bundle = dict(self.controls._repr_mimebundle_(include=include, exclude=exclude) or {})
-            bundle["image/png"] = png  # what an export without widget state falls back to
-            bundle["text/plain"] = self.readout.text()
-            return bundle
-        html_ = (f'<div class="course-playground-static"><img src="data:image/png;base64,{png}"/>'
-                 f'<div><code>{html.escape(self.readout.text())}</code></div><div><code>{HINT}</code></div></div>')
-        return {"text/html": html_, "image/png": png, "text/plain": HINT}
-
     def close(self):
-        """Close the canvas and the controls and drop every callback; later events are ignored."""
-        if self.closed:
-            return
-        self.closed = True
-        self.controller.close()
-        if self.controls is not None:
-            _close_tree(self.controls)
-        if self.canvas is not None:
-            self.canvas.close()
-        self._controls, self._sliders = {}, []
+        super().close()
+        self._sliders = []
 
 
 class Playground(_PlaygroundBase):

@@ -450,3 +450,140 @@ def test_playground3d_drag_a_link_turn_the_view_and_pick_again():
 def test_window_pixels_count_y_from_the_bottom():
     """The widget's only conversion: the browser's y (from the top) -> OpenGL's (from the bottom)."""
     assert window_from_top_left(10.0, 30.0, 500).tolist() == [10.0, 470.0]
+
+
+# -- selection you can click (course.pick_trace, PickController, PickingPlayground) --------------------------
+def _room():
+    """A scene like chapter 10's: a table, a shelf of jars, and a small arm."""
+    from course.picking import Box, Node, Sphere, chain_scene
+    from course.transforms import trans3
+
+    shelf = Node("shelf", trans3(0, 1.4, 0.5), [Box([-1.2, -0.2, -0.03], [1.2, 0.2, 0.0])],
+                 [Node(f"jar {j}", trans3(-0.96 + 0.48 * j, 0, 0.13), [Sphere([0, 0, 0], 0.13)]) for j in range(5)])
+    table = Node("table", None, [Box([-1.0, -0.6, 0.7], [1.0, 0.6, 0.75]), Box([-0.9, -0.5, 0], [-0.8, -0.4, 0.7])])
+    arm = chain_scene(_arm3d(), [0.3, -0.6, 0.8, 0.2], 0.06, name="robot")
+    return Node("room", None, [], [table, shelf, arm])
+
+
+def _room_camera():
+    from course.picking import look_at, perspective
+
+    return look_at([3.0, -2.8, 2.5], [0.0, 0.6, 0.8], [0.0, 0.0, 1.0]), perspective(40, 4 / 3, 1.0, 10.0), \
+        np.array([0.0, 0.0, 640.0, 480.0])
+
+
+def test_trace_pick_replays_pick_box_by_box():
+    from course.pick_trace import scene_boxes, trace_pick
+    from course.picking import PickStats, pick, ray_through_pixel
+
+    scene, cam = _room(), _room_camera()
+    boxes = scene_boxes(scene)
+    rng = np.random.default_rng(0)
+    hits = 0
+    for x, y in rng.uniform([0, 0], [640, 480], size=(150, 2)):
+        ray = ray_through_pixel(x, y, *cam)
+        trace = trace_pick(scene, ray, boxes=boxes)
+        stats = PickStats()
+        hit = pick(scene, ray, stats=stats)
+        assert (trace.box_tests, trace.primitive_tests) == (stats.box_tests, stats.primitive_tests)
+        assert (trace.hit is None) == (hit is None) and (hit is None or trace.hit.path == hit.path)
+        results = {b.path: b.result for b in trace.boxes if b.kind == "subtree"}
+        for path, result in results.items():  # skipped exactly below a missed box
+            above = [results.get(path[:k]) for k in range(1, len(path))]
+            assert (result == "skipped") == ("missed" in above or "skipped" in above)
+        if hit is not None:
+            hits += 1
+            assert all(results[hit.path[:k]] == "hit" for k in range(1, len(hit.path) + 1))
+    assert hits >= 10  # the clicks hit things, not only empty space (16 of these 150 do)
+
+
+def test_pick_controller_clicks_and_drags():
+    from course.controllers import PickController
+
+    view = OrbitView([0.0, 0.6, 0.8], 2.5, size=(640, 480))
+    ctl = PickController(_room(), camera=view.camera, orbit=view.orbit, region=(9, 9))
+    events = []
+    ctl.observe(lambda c, what: events.append(what))
+    x, y = project([0.0, 1.4, 0.63], *view.camera())[:2]  # the middle jar
+    ctl.press_px(x, y)
+    ctl.drag_px(x + 2, y)  # within the click tolerance: still a click
+    ctl.release_px(x + 2, y)
+    assert events == ["click"] and ctl.click.trace.hit.path == ("room", "shelf", "jar 2")
+    assert [r.names for r in ctl.records()][-1] == ("room", "shelf", "jar 2")
+    az = view.azimuth_deg
+    ctl.press_px(10, 10)
+    ctl.drag_px(40, 10)
+    ctl.release_px(40, 10)
+    assert events[1:] == ["view", "view"] and view.azimuth_deg != az  # a drag turns the view, no click
+    assert ctl.click.trace.hit.path == ("room", "shelf", "jar 2")
+    with pytest.raises(ValueError, match="region"):
+        PickController(_room(), camera=view.camera, region=(0, 5))
+    with pytest.raises(TypeError, match="Node"):
+        PickController([1, 2], camera=view.camera)
+
+
+def test_picking_playground_static_click_and_gl_select():
+    from course.picking_playground import PickingPlayground
+
+    cam = _room_camera()
+    pp = PickingPlayground(_room(), camera=cam, show_select=True)
+    assert pp.view.size == (640, 480) and pp.view.camera()[0] is cam[0]  # starts as the given camera exactly
+    assert pp.readout_text().startswith("click on the scene")
+    x, y = project([0.48, 1.4, 0.63], *cam)[:2]  # jar 3
+    click = pp.click(x, y)
+    assert click.trace.hit.path == ("room", "shelf", "jar 3")
+    text = pp.readout_text()
+    assert "hit room > shelf > jar 3 (sphere 0)" in text and f"{click.trace.box_tests} tested" in text
+    tree = pp.hierarchy_text().splitlines()
+    assert "  shelf  [box: hit; own box: " in tree[2] and tree[2].endswith("*")
+    assert any(line.strip().startswith("jar 3") and line.endswith("<- hit") for line in tree)
+    records = pp.records()
+    assert ("room", "shelf", "jar 3") in [r.names for r in records]
+    assert "names ('room', 'shelf', 'jar 3')  zmin" in pp.records_text()
+    kinds = {(it[0], it[1]) for it in pp.items()}
+    assert {("segs", "box_hit"), ("segs", "box_missed"), ("line", "hit"), ("segs", "region"),
+            ("line", "ray")} <= kinds
+    # the still picture shows the hit in red where the click was
+    rgba = _png_pixels(pp.png())
+    hx, hy = project(click.trace.hit.point, *cam)[:2]
+    patch = rgba[int(480 - hy) - 4:int(480 - hy) + 5, int(hx) - 4:int(hx) + 5, :3].reshape(-1, 3)
+    assert np.any(np.all(np.abs(patch - [0xD6, 0x27, 0x28]) < 40, axis=1))
+    assert "image/png" in pp._repr_mimebundle_()
+    with pytest.raises(TypeError, match="Node or a course.Chain"):
+        PickingPlayground("a scene")
+
+
+def test_picking_playground_on_a_2d_chain():
+    from course.picking_playground import PickingPlayground
+
+    arm = planar_chain([1.0, 0.8, 0.5])
+    pp = PickingPlayground(arm, q=[0.3, 0.5, 0.4])
+    assert pp.dim == 2
+    x, y = project(np.append(arm.point_on_link([0.3, 0.5, 0.4], 1, 0.5), 0.0), *pp.view.camera())[:2]
+    assert pp.click(x, y).trace.hit.path == ("chain", 0, 1)
+    assert ("line", "hit") in {(it[0], it[1]) for it in pp.items()}
+
+
+@needs_widgets
+def test_picking_playground_live_messages_click_toggle_and_turn():
+    from course.picking_playground import PickingPlayground
+
+    cam = _room_camera()
+    pp = PickingPlayground(_room(), camera=cam, interactive=True)
+    wire = Wire(pp)
+    x, y = project([0.0, 1.4, 0.63], *cam)[:2]
+    css = (float(x), float(480 - y))
+    wire.pointer("down", css)
+    wire.pointer("up", css)
+    frame = wire.last_frame()
+    assert "hit room > shelf > jar 2" in frame["readout"] and pp.canvas.snapshot["readout"] == frame["readout"]
+    assert "&lt;- hit" in pp._controls["text"].value
+    pp._controls["select"].value = True
+    assert "GL_SELECT: " in pp.canvas.snapshot["readout"] and "gluPickMatrix" in pp._controls["text"].value
+    wire.pointer("down", (5.0, 5.0))
+    wire.pointer("move", (45.0, 5.0))
+    assert "background" in wire.last_frame() and pp.view.camera()[0] is not cam[0]  # the view turned
+    wire.pointer("up", (45.0, 5.0))
+    assert "jar 2" in pp.readout_text()  # turning did not click
+    pp.close()
+    assert pp.canvas._pointer_callbacks == [] and pp.controller._listeners == []

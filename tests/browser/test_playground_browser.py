@@ -253,7 +253,7 @@ def course_page(lab, browser_context, request, artifacts_dir):
     """One page for the 2D and 3D tests: the fixture notebook is run once (a screenshot is kept on failure)."""
     pg = browser_context.new_page()
     pg.add_init_script(INIT_SCRIPT)
-    _run_all(pg, lab.notebook_url(NOTEBOOK), ["PIXELS7", "PIXELS20", "PIXELS3D"])
+    _run_all(pg, lab.notebook_url(NOTEBOOK), ["PIXELS7", "PIXELS20", "PIXELS3D", "PICKPIXELS"])
     failed = request.session.testsfailed
     yield pg
     if request.session.testsfailed > failed:
@@ -399,6 +399,31 @@ def test_3d_playground_drag_turn_the_view_and_pick_again(course_page, measuremen
     _drag(page, canvas, start, start + np.array([10.0, 8.0]), moves=5)
     m, text = _settled(readout, page, LINK3D_RE)
     assert m.group(1) == "4" and float(m.group(6)) < 1e-3, text
+
+
+def test_picking_playground_click_gl_select_and_turn(course_page):
+    """Issue 12's selection widget: a click picks link 3, GL_SELECT shows its records, a drag turns the view."""
+    page = course_page
+    (point,), _ = _printed(page, "PICKPIXELS")
+    widget, canvas, readout = _canvas(page, 3)
+    canvas.scroll_into_view_if_needed()
+    box = canvas.bounding_box()
+    page.mouse.click(box["x"] + point[0], box["y"] + point[1])
+    m, text = _wait_for_text(readout, re.compile(r"hit chain > 0 > 1 > 2 \(capsule 0\)"), page)
+    assert re.search(r"boxes: \d+ tested", text), text
+    panel = page.locator(".course-pick-text").first
+    assert "<- hit" in panel.inner_text()
+    page.locator("button", has_text="GL_SELECT emulation").first.click()
+    _wait_for_text(panel, re.compile(r"names \('chain', 0, 1, 2\)\s+zmin \d+"), page)
+    _wait_for_text(readout, re.compile(r"GL_SELECT: \d+ records"), page)
+    w, h = canvas.bounding_box()["width"], canvas.bounding_box()["height"]
+    before = page.evaluate(PIXELS_JS, [canvas.element_handle(), [[w / 2, h / 2]], int(min(w, h) / 2 - 2)])[0]
+    text = readout.inner_text()
+    _drag(page, canvas, np.array([8.0, 8.0]), np.array([98.0, 8.0]), moves=6)
+    page.wait_for_timeout(500)
+    after = page.evaluate(PIXELS_JS, [canvas.element_handle(), [[w / 2, h / 2]], int(min(w, h) / 2 - 2)])[0]
+    assert _changed(before, after) > 0.5, "the view did not turn"
+    assert readout.inner_text() == text  # a drag is not a click
 
 
 def test_reference_ipympl_figure_in_the_same_run(lab, page, measurements):
