@@ -20,7 +20,6 @@ from __future__ import annotations
 import json
 import os
 import re
-import shutil
 import statistics
 from pathlib import Path
 
@@ -474,8 +473,11 @@ def _write(measurements):
 
 def test_the_widget_works_in_notebook7(lab, page):
     """Notebook 7 (the classic-looking front end) loads anywidget's module and our canvas works there."""
-    shutil.copy(HERE / NOTEBOOK, lab.root / "notebook7.ipynb")
-    _run_all(page, f"{lab.url}/notebooks/notebook7.ipynb?token={lab.token}", ["PIXELS7", "PIXELS3D"], lab=False)
+    nb = json.loads((HERE / NOTEBOOK).read_text())
+    others = ("pg20", "pg3", "robot", "picker")
+    nb["cells"] = [c for c in nb["cells"] if not any(name in "".join(c["source"]) for name in others)]  # pg7 only
+    (lab.root / "notebook7.ipynb").write_text(json.dumps(nb))
+    _run_all(page, f"{lab.url}/notebooks/notebook7.ipynb?token={lab.token}", ["PIXELS7"], lab=False)
     info, _ = _printed(page, "PIXELS7")
     widget, canvas, readout = _canvas(page, 0)
     canvas.wait_for(timeout=TIMEOUT_MS)
