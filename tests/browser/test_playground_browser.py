@@ -458,6 +458,8 @@ def test_latency_targets(measurements, capsys):
         print(_table(rows, measurements["rapid"]))
     _write(measurements)
     ours = [r for r in rows if r["path"] == "geometry canvas"]
+    if not rows:
+        pytest.skip("no drag was measured: run this test with the drag tests above it")
     assert len(ours) == 6, f"expected six measured drags (2D 7 and 20 links, 3D; target and link), got {len(ours)}"
     slow = [r for r in ours if not (r["median_ms"] <= MEDIAN_MS and r["worst_ms"] <= WORST_MS)]
     assert not slow, f"over the targets (median <= {MEDIAN_MS} ms, worst <= {WORST_MS} ms): {slow}"
