@@ -40,8 +40,8 @@ _LAZY = {
     # plotting (matplotlib)
     "draw_chain": "plotting", "draw_target": "plotting", "draw_limits": "plotting",
     "draw_workspace": "plotting", "plot_convergence": "plotting", "animate": "plotting",
-    # widgets (ipywidgets + ipympl)
-    "Playground": "widgets", "Playground3D": "widgets",
+    # widgets (ipywidgets + anywidget)
+    "Playground": "widgets", "Playground3D": "widgets", "PickingPlayground": "picking_playground",
 }
 
 __all__ = [
