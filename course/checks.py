@@ -103,6 +103,7 @@ __all__ = [
     "use_backend",
     "current_backend",
     "StudentError",
+    "StudentTimeout",
     "NotImplementedByStudent",
     "ForbiddenUse",
     "AnswerMissing",
@@ -135,6 +136,10 @@ class StudentError(Exception):
         super().__init__(description)
         self.description = description
         self.call = call
+
+
+class StudentTimeout(StudentError):
+    """A call of the student's code was stopped (or not made) for time; ``description`` says which."""
 
 
 class NotImplementedByStudent(Exception):
@@ -499,6 +504,8 @@ def _is_private(name: str) -> bool:
 
 
 _PRIVATE: dict[str, str] | None = None
+#: Modules of the grading machinery (sandbox, executor, wire format, judgement), not of the course.
+_GRADING_MACHINERY = ("executor", "remote", "wire", "sandbox", "provenance", "worker", "grader", "grade", "results")
 
 
 def private_names() -> dict[str, str]:
@@ -514,6 +521,8 @@ def private_names() -> dict[str, str]:
     if _PRIVATE is None:
         found: dict[str, str] = {}
         for path in sorted(Path(__file__).resolve().parent.glob("*.py")):
+            if path.stem in _GRADING_MACHINERY:
+                continue  # the grader's own modules: no implementation to copy (importing them is flagged)
             module = f"course.{path.stem}" if path.stem != "__init__" else "course"
             if _is_private(path.stem):
                 found.setdefault(path.stem, module)
@@ -982,6 +991,8 @@ class Question:
                 return self._forbidden(r, exc)
             except CheckFailed as exc:
                 part.message = str(exc)
+            except StudentTimeout as exc:
+                part.message = f"{exc.call} {exc.description}"
             except StudentError as exc:
                 part.message = f"your function raised {exc.description} when called as {exc.call}"
             except KeyboardInterrupt:

@@ -1,25 +1,31 @@
-"""The batch grader: ``python -m course.grade PATH... [--out DIR] [--jobs N]``.
+"""The batch grader: ``python -m course.grade PATH... [--out DIR] [--jobs N] [--solutions DIR]``.
 
-Each PATH is a notebook or a folder searched recursively for notebooks (a student's name is
-the first folder under it, or the file name). Every submission is graded in its own worker
-process, on a temporary copy, in a temporary working folder, by a fresh kernel (nbclient):
+Each PATH is a notebook (one student, named after the file), a folder of student folders
+(``submissions/alice/05-iterative-solver.ipynb``: one student per folder), or one student's
+folder (its notebooks, the student named after the folder). Symbolic links and special files
+(FIFOs, devices) are refused with a reason and never opened. Submissions are only ever read.
 
-1. its exercise is recognised (notebook metadata ``course.exercise``, else the file name,
-   else its cells' grade ids) and the instructor's version is taken from ``solutions/``;
-2. the notebook that runs is the instructor's, with the student's answer cells put in:
-   the check cells, with their hidden tests, and every locked cell come from the source,
-   so editing a check cannot change a grade; cells the student added are kept;
-3. cells run one by one with a per-cell timeout, within a total timeout. A cell that
-   times out or kills the kernel (``os._exit``) is skipped and the notebook re-run in a
-   new kernel without it, so it costs only the questions it breaks. Outputs beyond a size
-   limit are dropped (the check records are always kept);
-4. each check cell's record (see :mod:`course.checks`) gives the points of its question;
-   a check cell without a record gets 0 and the reason (timed out, kernel died, not run).
+Every submission is graded by its own trusted worker process (:mod:`course.worker`):
 
-Results go to ``--out`` (default ``grades/``): ``grades.csv`` (one row per submission, one
-column per question), ``grades.json`` (everything, with feedback) and ``feedback/<student>.txt``,
-each written atomically (a temporary file then a rename). A table is printed and a progress
-bar shown on a terminal (or with ``--progress``). Submissions are only ever read.
+1. its exercise is recognised (notebook metadata ``course.exercise``, else the file name, else
+   its cells' grade ids) and the instructor's version is taken from the solutions folder
+   (``--solutions DIR``, else ``$COURSE_SOLUTIONS``, else ``solutions/`` of the checkout);
+2. the notebook that runs is the instructor's, with the student's answer cells put in (:func:`merge`):
+   the check cells, with their hidden tests, and every locked cell come from the source;
+3. the student's cells run in a sandbox (:mod:`course.sandbox`, one per submission) with a
+   per-cell and a total time limit, and limits on memory, processes and files; a cell that
+   times out or kills the executor is skipped and the others replayed without it;
+4. the check cells run in the worker, never in the sandbox: they call the student's functions
+   across the boundary with data only (:mod:`course.remote`), judge the answers' source
+   (:mod:`course.provenance`) and draw hidden inputs from this run's secret seed (``--seed``
+   to reproduce a run; it is recorded in ``grades.json``).
+
+Where the sandbox cannot run (no bubblewrap, not Linux), the grader refuses to grade unless
+``--no-sandbox`` is given; then every result file says the grades are not official.
+
+Results go to ``--out`` (default ``grades/``, see :mod:`course.results`), rewritten after each
+submission. ``--shard K/N`` grades a deterministic slice of the students (a CI matrix, array
+jobs), and ``python -m course.grade merge DIR... --out OUT`` combines the slices.
 """
 
 from __future__ import annotations
@@ -28,84 +34,193 @@ import sys
 
 if __name__ == "__main__":
     # nbformat imports jsonschema, which imports the optional rfc3987_syntax if installed: it
-    # compiles a grammar for 1-3 s at every start, in the grader and in each worker, for IRI
-    # formats that notebooks never use. Only the command line skips it; importing this module
-    # as a library changes nothing.
+    # compiles a grammar for 1-3 s at every start. Only the command line skips it.
     sys.modules.setdefault("rfc3987_syntax", None)
 
 import argparse
-import csv
-import io
+import hashlib
 import json
 import os
-import re
+import queue
+import secrets
 import signal
+import stat
 import subprocess
 import tempfile
 import threading
-import time
 from collections.abc import Iterable
 from concurrent.futures import ThreadPoolExecutor, as_completed
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 
 import nbformat
 
-from ._files import write_atomic
-from .authoring import ROOT, exercise_cell, nbgrader_meta
-from .checks import RECORD_MIME
+from . import sandbox
+from .authoring import BEGIN_SOLUTION, ROOT, exercise_cell, nbgrader_meta
+from .remote import DEFAULT_MAX_REPLY
+from .results import MergeConflict, merge_results, remove_stale, table, write_results
 
-__all__ = ["Submission", "find_submissions", "load_sources", "merge", "grade_many", "ProgressBar", "main"]
+__all__ = ["Submission", "Settings", "SolutionsError", "find_submissions", "read_submission", "find_solutions",
+           "load_sources", "merge", "grade_many", "shard", "ProgressBar", "table", "main"]
 
 DEFAULT_CELL_TIMEOUT = 30.0
 DEFAULT_TOTAL_TIMEOUT = 300.0
-DEFAULT_MAX_OUTPUT = 200_000  # characters of output kept per cell
-MAX_RESTARTS = 5
+DEFAULT_MAX_OUTPUT = 1_000_000  # characters of the student's output kept in the sandbox's log
+MAX_NOTEBOOK_BYTES = 50 * 2**20
 
 
-# -- finding submissions and their source --------------------------------------------------------
+# -- finding and reading submissions ---------------------------------------------------------------
 
 
 @dataclass(frozen=True)
 class Submission:
-    """A notebook to grade and whose it is."""
+    """A notebook to grade, whose it is, and why it is refused (``""`` when it is not)."""
 
     student: str
     path: Path
+    refused: str = ""
+
+
+def _printable(name: str) -> str:
+    """A file name as text (undecodable bytes replaced), for results and feedback."""
+    return os.fsencode(name).decode("utf-8", "replace")
+
+
+def _refusal(st: os.stat_result) -> str:
+    if stat.S_ISLNK(st.st_mode):
+        return "it is a symbolic link (never followed: hand in the notebook itself)"
+    if not stat.S_ISREG(st.st_mode):
+        return "it is not a regular file (a FIFO, a device or a socket)"
+    if st.st_size > MAX_NOTEBOOK_BYTES:
+        return f"it is larger than {MAX_NOTEBOOK_BYTES // 2**20} MB"
+    return ""
+
+
+def _notebooks(folder: Path) -> tuple[list[Path], list[Path]]:
+    """Notebook entries of ``folder`` (not following links) and its visible subfolders."""
+    notebooks, folders = [], []
+    with os.scandir(folder) as entries:
+        for e in sorted(entries, key=lambda e: e.name):
+            if e.name.startswith("."):
+                continue  # .ipynb_checkpoints and the like
+            if e.is_dir(follow_symlinks=False):
+                folders.append(Path(e.path))
+            elif e.name.endswith(".ipynb"):
+                notebooks.append(Path(e.path))
+    return notebooks, folders
+
+
+def _all_notebooks(folder: Path) -> list[Path]:
+    notebooks, folders = _notebooks(folder)
+    for sub in folders:
+        notebooks += _all_notebooks(sub)
+    return notebooks
+
+
+def _submission(student: str, path: Path) -> Submission:
+    try:
+        reason = _refusal(os.lstat(path))
+    except OSError as exc:
+        reason = f"it cannot be read ({exc.strerror})"
+    return Submission(_printable(student), path, reason)
 
 
 def find_submissions(paths: Iterable[str | Path]) -> list[Submission]:
-    """Notebooks under ``paths``; the student is the first folder below a given folder, or the stem.
+    """The submissions under ``paths`` (see the module docstring for who is who).
 
     >>> with tempfile.TemporaryDirectory() as tmp:
-    ...     d = Path(tmp)
-    ...     (d / "alice").mkdir()
+    ...     d = Path(tmp) / "class"
+    ...     (d / "alice").mkdir(parents=True)
     ...     _ = (d / "alice" / "01-x.ipynb").write_text("{}")
     ...     _ = (d / "bob.ipynb").write_text("{}")
-    ...     [(s.student, s.path.name) for s in find_submissions([d])]
-    [('alice', '01-x.ipynb'), ('bob', 'bob.ipynb')]
+    ...     os.mkfifo(d / "alice" / "02-x.ipynb")
+    ...     [(s.student, s.path.name, bool(s.refused)) for s in find_submissions([d, d / "alice"])]
+    [('alice', '01-x.ipynb', False), ('alice', '02-x.ipynb', True), ('bob', 'bob.ipynb', False), \
+('alice', '01-x.ipynb', False), ('alice', '02-x.ipynb', True)]
     """
     out = []
     for p in map(Path, paths):
-        if p.is_dir():
-            for nb in sorted(p.rglob("*.ipynb")):
-                rel = nb.relative_to(p)
-                if any(part.startswith(".") for part in rel.parts):
-                    continue  # .ipynb_checkpoints and the like
-                out.append(Submission(rel.parts[0] if len(rel.parts) > 1 else nb.stem, nb))
-        elif p.exists():
-            out.append(Submission(p.stem, p))
+        try:
+            st = os.lstat(p)
+        except OSError:
+            raise FileNotFoundError(f"no such notebook or folder: {p}") from None
+        if stat.S_ISDIR(st.st_mode):
+            notebooks, folders = _notebooks(p)
+            students = [f for f in folders if _all_notebooks(f)]
+            if students:  # a class: one student per folder, loose notebooks named after themselves
+                for folder in students:
+                    out += [_submission(folder.name, nb) for nb in _all_notebooks(folder)]
+                out += [_submission(nb.stem, nb) for nb in notebooks]
+            else:  # one student's folder
+                out += [_submission(p.resolve().name, nb) for nb in notebooks]
         else:
-            raise FileNotFoundError(f"no such notebook or folder: {p}")
+            out.append(_submission(p.stem, p))
     return out
 
 
+class RefusedInput(Exception):
+    """A submission that is not read (a link, a special file, too large); the message says why."""
+
+
+def read_submission(path: Path) -> bytes:
+    """The bytes of a submitted notebook, read without following links or blocking on FIFOs."""
+    try:
+        fd = os.open(path, os.O_RDONLY | os.O_NOFOLLOW | os.O_NONBLOCK | getattr(os, "O_CLOEXEC", 0))
+    except OSError as exc:
+        if exc.errno == 40:  # ELOOP: the last component is a link
+            raise RefusedInput("it is a symbolic link (never followed: hand in the notebook itself)") from exc
+        raise RefusedInput(f"it cannot be read ({exc.strerror})") from exc
+    try:
+        reason = _refusal(os.fstat(fd))  # the file opened, not the name: no race with a swap
+        if reason:
+            raise RefusedInput(reason)
+        chunks, size = [], 0
+        while chunk := os.read(fd, 1 << 20):
+            size += len(chunk)
+            if size > MAX_NOTEBOOK_BYTES:
+                raise RefusedInput(f"it is larger than {MAX_NOTEBOOK_BYTES // 2**20} MB")
+            chunks.append(chunk)
+        return b"".join(chunks)
+    finally:
+        os.close(fd)
+
+
+# -- the instructor's notebooks -----------------------------------------------------------------------
+
+
+class SolutionsError(ValueError):
+    """The solutions folder is missing, empty, or holds student versions."""
+
+
+def find_solutions(explicit: Path | None = None) -> Path:
+    """``explicit``, else ``$COURSE_SOLUTIONS``, else ``solutions/`` of the checkout this package is in."""
+    if explicit is not None:
+        return Path(explicit)
+    if os.environ.get("COURSE_SOLUTIONS"):
+        return Path(os.environ["COURSE_SOLUTIONS"])
+    return ROOT / "solutions"
+
+
 def load_sources(folder: Path) -> dict[str, tuple[Path, nbformat.NotebookNode]]:
-    """Exercise id -> (path, notebook) for the solution notebooks in ``folder``."""
+    """Exercise id -> (path, notebook) for the solution notebooks in ``folder``; :class:`SolutionsError` if none."""
+    folder = Path(folder)
+    hint = "pass the instructor's notebooks with --solutions DIR (or set COURSE_SOLUTIONS)"
+    if not folder.is_dir():
+        raise SolutionsError(f"no solutions folder at {folder}: {hint}")
     sources = {}
-    for path in sorted(Path(folder).glob("*.ipynb")):
-        nb = nbformat.read(path, as_version=4)
+    for path in sorted(folder.glob("*.ipynb")):
+        try:
+            nb = nbformat.read(path, as_version=4)
+        except Exception as exc:  # noqa: BLE001 - any unreadable file
+            raise SolutionsError(f"{path}: not a readable notebook ({type(exc).__name__}: {exc})") from exc
+        if not questions_of(nb):
+            continue  # a notebook without graded questions is not an exercise
+        answers = [c for c in nb.cells if nbgrader_meta(c).get("solution") and c.cell_type == "code"]
+        if answers and not any(BEGIN_SOLUTION in c.source for c in answers):
+            raise SolutionsError(f"{path} is a student version (its answer cells have no {BEGIN_SOLUTION!r}): {hint}")
         sources[nb.metadata.get("course", {}).get("exercise", path.stem)] = (path, nb)
+    if not sources:
+        raise SolutionsError(f"no exercise notebook (with graded cells) in {folder}: {hint}")
     return sources
 
 
@@ -181,236 +296,107 @@ def merge(source, submission):
                 placed[g] += 1
         placed[gid] = at
         cells.insert(at, from_source(gid))
-    # source cells without a grade id (none in this project's solutions) are kept in place
     nb = nbformat.v4.new_notebook(cells=cells, metadata=json.loads(json.dumps(source.metadata)))
     return nb, notes
 
 
-# -- the worker: execute one merged notebook --------------------------------------------------------
+# -- preparing a job for the worker ------------------------------------------------------------------
 
 
-def _output_size(content: dict) -> int:
-    if "text" in content:
-        return len(content["text"])
-    size = 0
-    for value in content.get("data", {}).values():
-        size += len(value) if isinstance(value, str) else len(json.dumps(value))
-    size += sum(len(line) for line in content.get("traceback", []))
-    return size
+@dataclass(frozen=True)
+class Settings:
+    """How a batch is graded (the command line's options)."""
+
+    cell_timeout: float = DEFAULT_CELL_TIMEOUT
+    total_timeout: float = DEFAULT_TOTAL_TIMEOUT
+    max_output: int = DEFAULT_MAX_OUTPUT
+    max_reply: int = DEFAULT_MAX_REPLY
+    limits: sandbox.Limits = field(default_factory=sandbox.Limits)
+    sandboxed: bool = True
+    seed: int = 0
+    accepted: dict = field(default_factory=dict)  # student -> grade ids whose flag the instructor accepted
+    mpl_cache: str | None = None
 
 
-def _client_class():
-    from nbclient import NotebookClient
+def _ipython_source(source: str) -> str:
+    """A cell's source as IPython runs it (magics turned into calls), for the static judgement."""
+    from IPython.core.inputtransformer2 import TransformerManager
 
-    class LimitedClient(NotebookClient):
-        """A NotebookClient that keeps at most ``max_output`` characters of output per cell."""
-
-        max_output = DEFAULT_MAX_OUTPUT
-
-        def output(self, outs, msg, display_id, cell_index):
-            content = msg.get("content", {})
-            if RECORD_MIME in content.get("data", {}):
-                return super().output(outs, msg, display_id, cell_index)
-            sizes = self.__dict__.setdefault("_sizes", {})
-            used = sizes.get(cell_index, 0)
-            size = _output_size(content)
-            sizes[cell_index] = used + size
-            if used + size > self.max_output:
-                if used <= self.max_output:
-                    outs.append(nbformat.v4.new_output(
-                        "stream", name="stderr",
-                        text=f"[output beyond {self.max_output} characters dropped by the grader]\n"))
-                return None
-            return super().output(outs, msg, display_id, cell_index)
-
-    return LimitedClient
-
-
-def _kernel_pid(client) -> int | None:
     try:
-        return int(client.km.provisioner.pid)
-    except Exception:  # noqa: BLE001
-        return None
+        return TransformerManager().transform_cell(source)
+    except Exception:  # noqa: BLE001 - IPython could not transform it: it will not run either
+        return source
 
 
-def execute(nb, workdir: Path, *, cell_timeout: float, total_timeout: float, max_output: int,
-            pid_file: Path | None = None) -> dict[int, dict]:
-    """Run the code cells of ``nb`` (in place) in fresh kernels; return an outcome per cell index.
-
-    An outcome is ``{"status": "ok" | "error" | "timeout" | "dead" | "not run", "error": str}``.
-    """
-    from nbclient.exceptions import CellTimeoutError, DeadKernelError
-
-    Client = _client_class()
-    env = dict(os.environ, MPLBACKEND="Agg", COURSE_GRADING="1", PYTHONDONTWRITEBYTECODE="1")
-    code = [i for i, c in enumerate(nb.cells) if c.cell_type == "code"]
-    skipped: dict[int, dict] = {}
-    outcomes: dict[int, dict] = {}
-    start = time.monotonic()
-    for _attempt in range(MAX_RESTARTS + 1):
-        client = Client(nb, timeout=int(cell_timeout), kernel_name="python3", allow_errors=True,
-                        shutdown_kernel="immediate", iopub_timeout=2, record_timing=False,
-                        extra_arguments=["--HistoryManager.enabled=False"],
-                        resources={"metadata": {"path": str(workdir)}})
-        client.max_output = max_output
-        failed_at = None
-        try:
-            with client.setup_kernel(env=env):
-                if pid_file is not None and (pid := _kernel_pid(client)):
-                    pid_file.write_text(str(pid))
-                for i in code:
-                    if i in skipped:
-                        continue
-                    remaining = total_timeout - (time.monotonic() - start)
-                    if remaining <= 0.5:
-                        outcomes[i] = {"status": "not run", "error": f"total time limit of {total_timeout:g} s reached"}
-                        continue
-                    client.timeout = max(1, int(min(cell_timeout, remaining)))
-                    client._sizes = {}
-                    try:
-                        client.execute_cell(nb.cells[i], i)
-                    except CellTimeoutError:
-                        limit = client.timeout
-                        skipped[i] = {"status": "timeout", "error": f"timed out after {limit:g} s (an infinite loop?)"}
-                        failed_at = i
-                        break
-                    except DeadKernelError:
-                        skipped[i] = {"status": "dead", "error": "the kernel died while running this cell "
-                                      "(os._exit, a crash, or memory exhausted)"}
-                        failed_at = i
-                        break
-                    errors = [o for o in nb.cells[i].outputs if o.get("output_type") == "error"]
-                    if errors:
-                        first = errors[0]
-                        outcomes[i] = {"status": "error", "error": f"{first.get('ename')}: {first.get('evalue')}"}
-                    else:
-                        outcomes[i] = {"status": "ok", "error": ""}
-        except (CellTimeoutError, DeadKernelError, RuntimeError, OSError) as exc:
-            if failed_at is None:  # the kernel failed to start or stop
-                for i in code:
-                    outcomes.setdefault(i, {"status": "not run", "error": f"kernel problem: {exc}"})
-                break
-        if failed_at is None:
-            break
-        for i in code:  # the re-run will redo these
-            if i not in skipped:
-                outcomes.pop(i, None)
-        if time.monotonic() - start > total_timeout:
-            break
-    outcomes.update(skipped)
-    for i in code:
-        outcomes.setdefault(i, {"status": "not run", "error": "not run: too many timeouts or kernel deaths"})
-    return outcomes
-
-
-def _records(cell) -> list[dict]:
-    return [o["data"][RECORD_MIME] for o in cell.get("outputs", [])
-            if o.get("output_type") in ("display_data", "execute_result") and RECORD_MIME in o.get("data", {})]
-
-
-def _text_of_record(rec: dict) -> str:
-    from .checks import PartResult, QuestionResult
-
-    parts = [PartResult(**p) for p in rec.get("parts", [])]
-    fields = {k: rec[k] for k in ("grade_id", "points", "max_points", "status", "message") if k in rec}
-    return QuestionResult(parts=parts, **fields).text()
-
-
-def grade_notebook(sub_path: Path, student: str, source_path: Path | None, sources_dir: Path, *,
-                   cell_timeout: float, total_timeout: float, max_output: int, pid_file: Path | None = None) -> dict:
-    """Grade one submission in this process (the worker's job); returns its result dict."""
-    t0 = time.monotonic()
-    result = {"student": student, "submission": str(sub_path), "exercise": None, "total": 0.0,
-              "max_total": 0.0, "questions": [], "notes": [], "seconds": 0.0}
-    sources = load_sources(sources_dir) if source_path is None else None
-    raw = Path(sub_path).read_bytes()
-    with tempfile.TemporaryDirectory(prefix="course-grade-") as tmp:
-        tmp = Path(tmp)
-        workdir = tmp / "work"
-        workdir.mkdir()
-        copy_path = workdir / Path(sub_path).name
-        copy_path.write_bytes(raw)  # the copy; the original is never opened for writing
-        try:
-            sub_nb = nbformat.reads(raw.decode("utf-8"), as_version=4)
-        except Exception as exc:  # noqa: BLE001 - any unreadable file
-            sub_nb = None
-            result["notes"].append(f"the notebook could not be read ({type(exc).__name__}: {exc}); "
-                                   "no answer was graded")
-        if source_path is None:
-            ex = identify(sub_nb, Path(sub_path).name, sources)
-            if ex is None:
-                result["notes"].append("could not tell which exercise this notebook is")
-                result["seconds"] = round(time.monotonic() - t0, 2)
-                return result
-            source_path, source = sources[ex]
+def job_cells(nb, source) -> list[dict]:
+    """The code cells of a merged notebook, each with its role (setup, locked, answer, extra, check)."""
+    first = next((c for c in source.cells if c.cell_type == "code"), None)
+    setup_id = nbgrader_meta(first).get("grade_id") if first is not None else None
+    cells = []
+    for i, c in enumerate(nb.cells):
+        if c.cell_type != "code":
+            continue
+        meta = nbgrader_meta(c)
+        gid = meta.get("grade_id")
+        if meta.get("grade"):
+            role = "check"
+        elif c.metadata.get("course_extra") or gid is None:
+            role = "extra"
+        elif meta.get("solution"):
+            role = "answer"
         else:
-            source = nbformat.read(source_path, as_version=4)
-        ex = source.metadata.get("course", {}).get("exercise", Path(source_path).stem)
-        result["exercise"] = ex
-        questions = questions_of(source)
-        result["max_total"] = sum(q["max_points"] for q in questions)
-        if sub_nb is None:
-            result["questions"] = [dict(q, points=0.0, status="unreadable",
-                                        feedback=f"[{q['grade_id']}] 0/{q['max_points']:g} points - "
-                                                 "the notebook could not be read") for q in questions]
-            result["seconds"] = round(time.monotonic() - t0, 2)
-            return result
-        nb, notes = merge(source, sub_nb)
-        result["notes"].extend(notes)
-        outcomes = execute(nb, workdir, cell_timeout=cell_timeout, total_timeout=total_timeout,
-                           max_output=max_output, pid_file=pid_file)
-        pending: list[str] = []  # problems of answer / extra cells, told with the next question
-        for i, cell in enumerate(nb.cells):
-            meta = nbgrader_meta(cell)
-            out = outcomes.get(i)
-            label = meta.get("grade_id") or f"cell {i} (added by you)"
-            if not meta.get("grade"):
-                if out and out["status"] != "ok" and cell.cell_type == "code":
-                    pending.append(f"{label}: {out['error']}")
-                continue
-            gid = meta["grade_id"]
-            maxp = float(meta.get("points", 0))
-            recs = [r for r in _records(cell) if r.get("grade_id") == gid]
-            if recs:
-                rec = recs[-1]
-                points = max(0.0, min(float(rec.get("points", 0)), maxp))
-                status = rec.get("status", "failed")
-                feedback = _text_of_record(rec)
-            else:
-                points = 0.0
-                if out is None:
-                    status, why = "not run", "the check did not run"
-                elif out["status"] in ("timeout", "dead", "not run"):
-                    status = {"timeout": "timed out", "dead": "kernel died"}.get(out["status"], "not run")
-                    why = out["error"]
-                elif out["status"] == "error":
-                    status, why = "check error", f"the check cell raised {out['error']}"
-                else:
-                    status, why = "check error", "the check cell gave no result"
-                feedback = f"[{gid}] 0/{maxp:g} points - {why}"
-            if pending:
-                feedback += "\n  Problems in the cells before this check:\n" + "\n".join(f"    {p}" for p in pending)
-                pending = []
-            result["questions"].append({"grade_id": gid, "points": points, "max_points": maxp,
-                                        "status": status, "feedback": feedback})
-        result["total"] = sum(q["points"] for q in result["questions"])
-    result["seconds"] = round(time.monotonic() - t0, 2)
-    return result
+            role = "setup" if gid == setup_id else "locked"
+        cells.append({"index": i, "role": role, "label": gid or f"cell {i} (added by you)", "grade_id": gid,
+                      "points": float(meta.get("points", 0)), "source": c.source,
+                      "python": None if role == "check" else _ipython_source(c.source)})
+    return cells
 
 
-def _worker_main(job_file: str) -> int:
-    job = json.loads(Path(job_file).read_text())
+def _result(sub: Submission, settings: Settings, *, exercise=None, questions=(), notes=(), max_total=0.0) -> dict:
+    return {"student": sub.student, "submission": _printable(str(sub.path)), "exercise": exercise, "total": 0.0,
+            "max_total": max_total, "questions": list(questions), "notes": list(notes), "seconds": 0.0,
+            "sandboxed": settings.sandboxed, "seed": str(settings.seed)}
+
+
+def _zero(sub: Submission, settings: Settings, sources: dict, ex: str | None, status: str, why: str,
+          notes=()) -> dict:
+    qs = questions_of(sources[ex][1]) if ex is not None else []
+    questions = [dict(q, points=0.0, status=status, feedback=f"[{q['grade_id']}] 0/{q['max_points']:g} points - {why}")
+                 for q in qs]
+    return _result(sub, settings, exercise=ex, questions=questions, notes=notes,
+                   max_total=sum(q["max_points"] for q in qs))
+
+
+def prepare(sub: Submission, sources: dict, settings: Settings) -> tuple[dict | None, dict | None]:
+    """``(job, None)`` for the worker, or ``(None, result)`` when there is nothing to run."""
+    if sub.refused:
+        why = f"refused: {sub.refused}"
+        return None, _zero(sub, settings, sources, identify(None, sub.path.name, sources), "refused", why, [why])
     try:
-        res = grade_notebook(Path(job["submission"]), job["student"],
-                             Path(job["source"]) if job.get("source") else None, Path(job["sources_dir"]),
-                             cell_timeout=job["cell_timeout"], total_timeout=job["total_timeout"],
-                             max_output=job["max_output"], pid_file=Path(job["pid_file"]))
-    except Exception as exc:  # noqa: BLE001 - reported to the parent
-        import traceback
-
-        res = {"error": f"{type(exc).__name__}: {exc}", "traceback": traceback.format_exc()}
-    write_atomic(Path(job["result"]), json.dumps(res))
-    return 0
+        raw = read_submission(sub.path)
+    except RefusedInput as exc:
+        why = f"refused: {exc}"
+        return None, _zero(sub, settings, sources, identify(None, sub.path.name, sources), "refused", why, [why])
+    try:
+        sub_nb = nbformat.reads(raw.decode("utf-8-sig"), as_version=4)  # a byte order mark is fine
+    except Exception as exc:  # noqa: BLE001 - any unreadable file
+        sub_nb = None
+        unreadable = f"the notebook could not be read ({type(exc).__name__}: {str(exc)[:200]}); no answer was graded"
+    ex = identify(sub_nb, sub.path.name, sources)
+    if ex is None:
+        return None, _result(sub, settings, notes=["could not tell which exercise this notebook is"])
+    if sub_nb is None:
+        return None, _zero(sub, settings, sources, ex, "unreadable", "the notebook could not be read", [unreadable])
+    source = sources[ex][1]
+    nb, notes = merge(source, sub_nb)
+    questions = questions_of(source)
+    job = {"student": sub.student, "submission": _printable(str(sub.path)), "exercise": ex,
+           "max_total": sum(q["max_points"] for q in questions), "notes": notes, "cells": job_cells(nb, source),
+           "cell_timeout": settings.cell_timeout, "total_timeout": settings.total_timeout, "seed": settings.seed,
+           "sandboxed": settings.sandboxed, "limits": settings.limits.__dict__, "max_reply": settings.max_reply,
+           "max_log": settings.max_output, "mpl_cache": settings.mpl_cache,
+           "accepted": sorted(settings.accepted.get(sub.student, ()))}
+    return job, None
 
 
 # -- the parent: many submissions, in parallel ------------------------------------------------------
@@ -418,65 +404,58 @@ def _worker_main(job_file: str) -> int:
 
 def _kill_group(pid: int) -> None:
     try:
-        os.killpg(os.getpgid(pid), signal.SIGKILL)
+        os.killpg(pid, signal.SIGKILL)
     except (ProcessLookupError, PermissionError, OSError):
         pass
 
 
-def _failed_result(sub: Submission, reason: str, sources: dict) -> dict:
-    res = {"student": sub.student, "submission": str(sub.path), "exercise": None, "total": 0.0, "max_total": 0.0,
-           "questions": [], "notes": [reason], "seconds": 0.0}
+def _die_with_parent() -> None:
+    """In the worker, before it starts: die when the grader dies (Linux), so nothing outlives a killed batch."""
     try:
-        nb = nbformat.reads(sub.path.read_text(encoding="utf-8"), as_version=4)
-    except Exception:  # noqa: BLE001
-        nb = None
-    ex = identify(nb, sub.path.name, sources)
-    if ex is not None:
-        res["exercise"] = ex
-        qs = questions_of(sources[ex][1])
-        res["max_total"] = sum(q["max_points"] for q in qs)
-        res["questions"] = [dict(q, points=0.0, status="grader error",
-                                 feedback=f"[{q['grade_id']}] 0 points - {reason}") for q in qs]
-    return res
+        import ctypes
+
+        ctypes.CDLL(None, use_errno=True).prctl(1, signal.SIGKILL)  # PR_SET_PDEATHSIG
+    except (OSError, AttributeError):
+        pass
 
 
-def grade_one(sub: Submission, sources_dir: Path, sources: dict, *, cell_timeout: float, total_timeout: float,
-              max_output: int) -> dict:
+def grade_one(sub: Submission, sources: dict, settings: Settings, uid: int | None = None) -> dict:
     """Grade one submission in a worker subprocess; never raises."""
+    job, res = prepare(sub, sources, settings)
+    if res is not None:
+        return res
     with tempfile.TemporaryDirectory(prefix="course-job-") as tmp:
         tmp = Path(tmp)
-        job = {"submission": str(sub.path.resolve()), "student": sub.student, "sources_dir": str(sources_dir),
-               "cell_timeout": cell_timeout, "total_timeout": total_timeout, "max_output": max_output,
-               "pid_file": str(tmp / "kernel.pid"), "result": str(tmp / "result.json")}
-        (tmp / "job.json").write_text(json.dumps(job))
-        cmd = [sys.executable, "-m", "course.grader", "--worker", str(tmp / "job.json")]
-        path = os.pathsep.join([str(ROOT), os.environ.get("PYTHONPATH", "")]).rstrip(os.pathsep)
-        env = dict(os.environ, PYTHONPATH=path)
-        proc = subprocess.Popen(cmd, cwd=tmp, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, env=env,
-                                start_new_session=True)
+        job.update(uid=uid, pid_file=str(tmp / "executor.pid"), result=str(tmp / "result.json"))
+        (tmp / "job.json").write_text(json.dumps(job), encoding="utf-8")
+        env = dict(os.environ, PYTHONPATH=os.pathsep.join(
+            [str(sandbox.PACKAGE_DIR.parent), os.environ.get("PYTHONPATH", "")]).rstrip(os.pathsep))
+        proc = subprocess.Popen([sys.executable, "-m", "course.worker", str(tmp / "job.json")], cwd=tmp,
+                                stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, env=env, start_new_session=True,
+                                preexec_fn=_die_with_parent)
         try:
-            _, err = proc.communicate(timeout=total_timeout + 60)
+            _, err = proc.communicate(timeout=settings.total_timeout + 60)
         except subprocess.TimeoutExpired:
             _kill_group(proc.pid)
             _, err = proc.communicate()
             err = (err or b"") + b"\nworker killed: over the total time limit"
         finally:
-            pid_file = tmp / "kernel.pid"
-            if pid_file.exists():
+            pid_file = tmp / "executor.pid"
+            if pid_file.exists():  # an executor outside the sandbox has no parent-death guard
                 try:
                     _kill_group(int(pid_file.read_text()))
                 except ValueError:
                     pass
         result_file = tmp / "result.json"
         if result_file.exists():
-            res = json.loads(result_file.read_text())
+            res = json.loads(result_file.read_text(encoding="utf-8"))
             if "error" not in res:
                 return res
             reason = f"grader error: {res['error']}"
         else:
             tail = (err or b"").decode("utf-8", "replace").strip().splitlines()[-3:]
             reason = "grader error: the worker stopped without a result" + (f" ({' | '.join(tail)})" if tail else "")
-        return _failed_result(sub, reason, sources)
+    return _zero(sub, settings, sources, job["exercise"], "grader error", reason, [reason])
 
 
 class ProgressBar:
@@ -517,113 +496,201 @@ class ProgressBar:
             self.stream.flush()
 
 
-def _safe_name(text: str) -> str:
-    return re.sub(r"[^A-Za-z0-9._-]+", "_", text).strip("._") or "student"
+def font_cache() -> str | None:
+    """A folder with matplotlib's font cache, built once for a batch (each fresh sandbox would rebuild it)."""
+    folder = tempfile.mkdtemp(prefix="course-grade-mpl-")
+    env = dict(os.environ, MPLCONFIGDIR=folder, MPLBACKEND="Agg")
+    try:
+        subprocess.run([sys.executable, "-c", "import matplotlib.font_manager"], env=env, timeout=120,
+                       stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, check=True)
+    except (OSError, subprocess.SubprocessError):
+        return None
+    return folder if any(name.endswith(".json") for name in os.listdir(folder)) else None
 
 
-def write_results(results: list[dict], out: Path) -> None:
-    """grades.csv, grades.json and feedback/<student>.txt under ``out``, each atomically."""
-    out.mkdir(parents=True, exist_ok=True)
-    results = sorted(results, key=lambda r: (r["student"], r["exercise"] or "", r["submission"]))
-    qids = []
-    for r in results:
-        for q in r["questions"]:
-            if q["grade_id"] not in qids:
-                qids.append(q["grade_id"])
-    buf = io.StringIO()
-    w = csv.writer(buf, lineterminator="\n")
-    w.writerow(["student", "exercise", "submission", "total", "max_total", *qids])
-    for r in results:
-        pts = {q["grade_id"]: q["points"] for q in r["questions"]}
-        w.writerow([r["student"], r["exercise"] or "", r["submission"], f"{r['total']:g}", f"{r['max_total']:g}",
-                    *[(f"{pts[q]:g}" if q in pts else "") for q in qids]])
-    write_atomic(out / "grades.csv", buf.getvalue())
-    write_atomic(out / "grades.json", json.dumps(results, indent=1) + "\n")
-    by_student: dict[str, list[dict]] = {}
-    for r in results:
-        by_student.setdefault(r["student"], []).append(r)
-    for student, rs in by_student.items():
-        lines = [f"Feedback for {student}", ""]
-        for r in rs:
-            lines.append(f"== {r['exercise'] or '?'} ({Path(r['submission']).name}): "
-                         f"{r['total']:g}/{r['max_total']:g} points")
-            lines.extend(f"  note: {n}" for n in r["notes"])
-            lines.extend(q["feedback"] for q in r["questions"])
-            lines.append("")
-        write_atomic(out / "feedback" / f"{_safe_name(student)}.txt", "\n".join(lines))
+def shard(subs: list[Submission], k: int, n: int) -> list[Submission]:
+    """The submissions of slice ``k`` of ``n`` (1-based): by a hash of the student, so a student's notebooks
+    stay together and the slices do not depend on who else is in the class.
 
+    >>> subs = [Submission(s, Path(f"{s}.ipynb")) for s in ("ann", "bob", "cy", "dee", "eve")]
+    >>> sorted(s.student for k in (1, 2, 3) for s in shard(subs, k, 3)) == sorted(s.student for s in subs)
+    True
+    """
+    def slot(student: str) -> int:
+        return int(hashlib.sha256(student.encode("utf-8", "surrogatepass")).hexdigest(), 16) % n
 
-def table(results: list[dict]) -> str:
-    """The summary table printed at the end."""
-    rows = [("student", "exercise", "points", "problems")]
-    for r in sorted(results, key=lambda r: (r["student"], r["exercise"] or "")):
-        bad = sorted({q["status"] for q in r["questions"] if q["status"] != "passed"})
-        rows.append((r["student"], r["exercise"] or "?", f"{r['total']:g}/{r['max_total']:g}",
-                     ", ".join(bad + (["note"] if r["notes"] else []))))
-    widths = [max(len(row[k]) for row in rows) for k in range(4)]
-    lines = ["  ".join(cell.ljust(wd) for cell, wd in zip(row, widths, strict=True)).rstrip() for row in rows]
-    lines.insert(1, "  ".join("-" * wd for wd in widths))
-    return "\n".join(lines)
+    return [s for s in subs if slot(s.student) == k - 1]
 
 
 def grade_many(subs: list[Submission], *, sources_dir: Path, out: Path, jobs: int = 1,
-               cell_timeout: float = DEFAULT_CELL_TIMEOUT, total_timeout: float = DEFAULT_TOTAL_TIMEOUT,
-               max_output: int = DEFAULT_MAX_OUTPUT, progress: ProgressBar | None = None) -> list[dict]:
+               settings: Settings | None = None, progress: ProgressBar | None = None) -> list[dict]:
     """Grade every submission (``jobs`` at a time); write the result files after each one."""
+    settings = settings or Settings()
     sources = load_sources(sources_dir)
+    remove_stale(out)
     results: list[dict] = []
     lock = threading.Lock()
-    with ThreadPoolExecutor(max_workers=max(1, jobs)) as pool:
-        futures = {pool.submit(grade_one, s, sources_dir, sources, cell_timeout=cell_timeout,
-                               total_timeout=total_timeout, max_output=max_output): s for s in subs}
-        for fut in as_completed(futures):
-            sub = futures[fut]
+    slots = [sandbox.UidSlot() for _ in range(max(1, jobs))]
+    uids: queue.Queue = queue.Queue()
+    try:
+        for slot in slots:
+            uids.put(slot.__enter__() if settings.sandboxed else None)
+
+        def run(sub: Submission) -> dict:
+            uid = uids.get()
             try:
-                res = fut.result()
-            except Exception as exc:  # noqa: BLE001 - one bad submission never stops the batch
-                res = _failed_result(sub, f"grader error: {type(exc).__name__}: {exc}", sources)
-            with lock:
-                results.append(res)
-                write_results(results, out)
-            if progress is not None:
-                progress.update(f"{sub.student} {sub.path.name}")
+                return grade_one(sub, sources, settings, uid)
+            finally:
+                uids.put(uid)
+
+        with ThreadPoolExecutor(max_workers=max(1, jobs)) as pool:
+            futures = {pool.submit(run, s): s for s in subs}
+            for fut in as_completed(futures):
+                sub = futures[fut]
+                try:
+                    res = fut.result()
+                except Exception as exc:  # noqa: BLE001 - one bad submission never stops the batch
+                    why = f"grader error: {type(exc).__name__}: {exc}"
+                    res = _zero(sub, settings, sources, None, "grader error", why, [why])
+                with lock:
+                    results.append(res)
+                    write_results(results, out, changed={res["student"]})
+                if progress is not None:
+                    progress.update(f"{sub.student} {sub.path.name}")
+    finally:
+        for slot in slots:
+            slot.__exit__(None, None, None)
     if progress is not None:
         progress.close()
+    write_results(results, out)
     return results
+
+
+# -- the command line ---------------------------------------------------------------------------------
+
+
+def _memory(text: str) -> int:
+    units = {"k": 2**10, "m": 2**20, "g": 2**30}
+    text = text.strip().lower().removesuffix("b")
+    try:
+        value = float(text[:-1]) * units[text[-1]] if text[-1:] in units else float(text)
+    except (ValueError, IndexError):
+        raise argparse.ArgumentTypeError(f"expected a size like 3G or 512M, got {text!r}") from None
+    if value < 256 * 2**20:
+        raise argparse.ArgumentTypeError("the sandbox needs at least 256M")
+    return int(value)
+
+
+def _shard(text: str) -> tuple[int, int]:
+    try:
+        k, n = (int(x) for x in text.split("/"))
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected K/N like 2/4, got {text!r}") from None
+    if not 1 <= k <= n:
+        raise argparse.ArgumentTypeError(f"expected 1 <= K <= N, got {text!r}")
+    return k, n
+
+
+def _accepted(values: list[str]) -> dict[str, set[str]]:
+    out: dict[str, set[str]] = {}
+    for v in values:
+        student, sep, gid = v.rpartition(":")
+        if not sep or not student or not gid:
+            raise argparse.ArgumentTypeError(f"--accept-flagged expects STUDENT:GRADE_ID, got {v!r}")
+        out.setdefault(student, set()).add(gid)
+    return out
+
+
+def _merge_main(argv: list[str]) -> int:
+    p = argparse.ArgumentParser(prog="python -m course.grade merge",
+                                description="Combine the result folders of several shards (--shard K/N) into one.")
+    p.add_argument("folders", nargs="+", type=Path, help="result folders (each with a grades.json)")
+    p.add_argument("--out", type=Path, default=Path("grades"), help="folder for the combined results")
+    args = p.parse_args(argv)
+    try:
+        results = merge_results(args.folders)
+    except MergeConflict as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return 2
+    remove_stale(args.out)
+    write_results(results, args.out)
+    print(table(results))
+    print(f"\n{len(results)} submissions from {len(args.folders)} folders -> {args.out}/")
+    return 0
 
 
 def main(argv: list[str] | None = None) -> int:
     """Command line entry point; returns the exit status (0 once everything was graded)."""
     argv = sys.argv[1:] if argv is None else argv
-    if argv[:1] == ["--worker"]:
-        return _worker_main(argv[1])
+    if argv[:1] == ["merge"]:
+        return _merge_main(argv[1:])
     p = argparse.ArgumentParser(
         prog="python -m course.grade",
-        description="Grade submitted exercise notebooks, each in a fresh kernel on a temporary copy; "
-                    "write grades.csv, grades.json and feedback/<student>.txt under --out.")
-    p.add_argument("paths", nargs="+", help="submitted notebooks, or folders of them")
+        description="Grade submitted exercise notebooks: the student's cells run in a sandbox, the checks in the "
+                    "grader; write grades.csv, grades.json and feedback/<student>.txt under --out. "
+                    "`python -m course.grade merge DIR... --out OUT` combines shards.")
+    p.add_argument("paths", nargs="+", help="submitted notebooks, a student's folder, or a folder of student folders")
     p.add_argument("--out", type=Path, default=Path("grades"), help="folder for the results (default: grades/)")
     p.add_argument("--jobs", "-j", type=int, default=1, help="submissions graded in parallel")
-    p.add_argument("--solutions", type=Path, default=ROOT / "solutions", help="the instructor's notebooks")
+    p.add_argument("--solutions", type=Path, default=None,
+                   help="the instructor's notebooks (default: $COURSE_SOLUTIONS, else solutions/ of the checkout)")
     p.add_argument("--cell-timeout", type=float, default=DEFAULT_CELL_TIMEOUT, help="seconds per cell")
     p.add_argument("--total-timeout", type=float, default=DEFAULT_TOTAL_TIMEOUT, help="seconds per submission")
-    p.add_argument("--max-output", type=int, default=DEFAULT_MAX_OUTPUT, help="characters of output kept per cell")
+    p.add_argument("--max-output", type=int, default=DEFAULT_MAX_OUTPUT,
+                   help="characters of a submission's output kept (in the sandbox's log)")
+    p.add_argument("--memory", type=_memory, default=sandbox.Limits.memory,
+                   help="address space of each sandboxed process (default 3G)")
+    p.add_argument("--seed", type=int, default=None, help="seed of the hidden tests' random inputs (default: fresh)")
+    p.add_argument("--shard", type=_shard, default=None, metavar="K/N", help="grade only slice K of N of the students")
+    p.add_argument("--accept-flagged", action="append", default=[], metavar="STUDENT:GRADE_ID",
+                   help="grade a flagged answer normally, after review (repeatable)")
+    p.add_argument("--no-sandbox", action="store_true",
+                   help="run student code without the sandbox (results are marked as not official)")
     p.add_argument("--progress", action=argparse.BooleanOptionalAction, default=None,
                    help="show a progress bar (default: on a terminal, for more than one submission)")
     args = p.parse_args(argv)
     try:
+        accepted = _accepted(args.accept_flagged)
+    except argparse.ArgumentTypeError as exc:
+        p.error(str(exc))
+    solutions = find_solutions(args.solutions)
+    try:
+        sources = load_sources(solutions)
+    except SolutionsError as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return 2
+    try:
         subs = find_submissions(args.paths)
     except FileNotFoundError as exc:
         p.error(str(exc))
-    if not subs:
+    if args.shard:
+        subs = shard(subs, *args.shard)
+    if not subs and not args.shard:
         p.error("no notebooks found")
+    sandboxed = not args.no_sandbox
+    if sandboxed and (why := sandbox.problem()) is not None:
+        print(f"error: the sandbox cannot run here: {why}.\nNo grade was written. Grades computed without the "
+              "sandbox are not official; to compute them anyway (marked as such), pass --no-sandbox.", file=sys.stderr)
+        return 2
+    if not sandboxed:
+        print("warning: --no-sandbox: student code runs unconfined; every result is marked NOT SANDBOXED.",
+              file=sys.stderr)
+    settings = Settings(cell_timeout=args.cell_timeout, total_timeout=args.total_timeout, max_output=args.max_output,
+                        limits=sandbox.Limits(memory=args.memory,
+                                              cpu_seconds=int(args.total_timeout) + 30),
+                        sandboxed=sandboxed, seed=secrets.randbits(63) if args.seed is None else args.seed,
+                        accepted=accepted, mpl_cache=font_cache() if sandboxed else None)
     show = args.progress if args.progress is not None else (sys.stderr.isatty() and len(subs) > 1)
     bar = ProgressBar(len(subs), enabled=show)
-    results = grade_many(subs, sources_dir=args.solutions, out=args.out, jobs=args.jobs,
-                         cell_timeout=args.cell_timeout, total_timeout=args.total_timeout,
-                         max_output=args.max_output, progress=bar)
+    results = grade_many(subs, sources_dir=solutions, out=args.out, jobs=args.jobs, settings=settings, progress=bar)
     print(table(results))
-    print(f"\nresults: {args.out / 'grades.csv'}, {args.out / 'grades.json'}, {args.out / 'feedback'}/")
+    print(f"\nresults: {args.out / 'grades.csv'}, {args.out / 'grades.json'}, {args.out / 'feedback'}/ "
+          f"(seed {settings.seed})")
+    readable = [r for r in results if not any(n.startswith("refused") for n in r["notes"])]
+    if readable and all(r["exercise"] is None for r in readable):
+        print(f"error: none of the {len(readable)} submissions matches an exercise in {solutions} "
+              "(is --solutions the right folder?)", file=sys.stderr)
+        return 2
     return 0
 
 
