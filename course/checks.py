@@ -103,7 +103,7 @@ __all__ = [
     "use_backend",
     "current_backend",
     "StudentError",
-    "StudentTimeout",
+    "StudentCallFailed",
     "NotImplementedByStudent",
     "ForbiddenUse",
     "AnswerMissing",
@@ -138,8 +138,10 @@ class StudentError(Exception):
         self.call = call
 
 
-class StudentTimeout(StudentError):
-    """A call of the student's code was stopped (or not made) for time; ``description`` says which."""
+class StudentCallFailed(StudentError):
+    """A call of the student's code gave nothing to check (it timed out, killed the sandbox, returned what
+    cannot be read, or was not made); ``description`` says which, as the rest of "``call`` ...".
+    """
 
 
 class NotImplementedByStudent(Exception):
@@ -991,7 +993,7 @@ class Question:
                 return self._forbidden(r, exc)
             except CheckFailed as exc:
                 part.message = str(exc)
-            except StudentTimeout as exc:
+            except StudentCallFailed as exc:
                 part.message = f"{exc.call} {exc.description}"
             except StudentError as exc:
                 part.message = f"your function raised {exc.description} when called as {exc.call}"

@@ -12,7 +12,9 @@ carries an ``id`` that its reply repeats. Requests (``op``):
 
 - ``run`` ``{source}``: run a cell -> ``{status: "ok" | "error", error}``;
 - ``lookup`` ``{name}``: -> ``{state: "missing" | "function" | "value" | "unreadable", type, value}``;
-- ``call`` ``{name, args, kwargs, forbid}``: call the student's function with decoded data ->
+- ``call`` ``{name, args, kwargs, forbid}``: call the student's function with decoded data (a
+  function of the check's crosses as a stub whose calls send ``{callback, args, kwargs}`` back and
+  wait for ``{result}`` or ``{error}``) ->
   ``{outcome: "return", value, mutated}`` (``mutated``: the array arguments it changed in place),
   ``"not implemented"`` (``where``), ``"raised"`` (``error``), ``"unsendable"`` (``error``), or
   ``"tripwire"`` (``path``: a forbidden implementation it called).
@@ -110,8 +112,10 @@ def _text(exc: BaseException, limit: int = 500) -> str:
 class Executor:
     """The student's namespace in an IPython shell, and the handlers of the requests."""
 
-    def __init__(self):
+    def __init__(self, rfd: int, wfd: int):
         from IPython.core.interactiveshell import InteractiveShell
+
+        self.rfd, self.wfd = rfd, wfd
         from traitlets.config import Config
 
         config = Config()
@@ -151,7 +155,7 @@ class Executor:
         func = self.shell.user_ns.get(str(msg["name"]))
         if not callable(func):
             return {"outcome": "raised", "error": f"TypeError: {msg['name']} is not a function"}
-        args, kwargs = decode(msg["args"]), decode(msg["kwargs"])
+        args, kwargs = decode(msg["args"], callback=self._callback(msg["id"])), decode(msg["kwargs"])
         before = {i: a.copy() for i, a in enumerate(args) if isinstance(a, np.ndarray)}
         tripwire = _Tripwire(list(msg.get("forbid", [])))
         try:
@@ -174,6 +178,33 @@ class Executor:
             return {"outcome": "return", "value": encode(out), "mutated": mutated}
         except (WireError, RecursionError) as exc:
             return {"outcome": "unsendable", "error": f"a value the grader cannot read ({exc})"}
+
+
+    def _callback(self, token: str):
+        """Functions standing for the check's own: each call goes back to the grader, as data."""
+        import json
+
+        from .wire import decode, encode
+
+        def make(index: int):
+            def grader_function(*args, **kwargs):
+                request = {"id": token, "callback": index, "args": encode(list(args)), "kwargs": encode(dict(kwargs))}
+                write_frame(self.wfd, json.dumps(request, allow_nan=False).encode())
+                raw = read_frame(self.rfd)
+                if raw is None:
+                    raise SystemExit(0)  # the grader has gone
+                reply = json.loads(raw)
+                if "error" in reply:
+                    raise GraderFunctionError(str(reply["error"]))
+                return decode(reply.get("result"))
+
+            return grader_function
+
+        return make
+
+
+class GraderFunctionError(Exception):
+    """A function the check gave to the student's code raised (in the grader) when called with these values."""
 
 
 def _prepare_matplotlib() -> None:
@@ -207,7 +238,7 @@ def main(argv: list[str]) -> int:
     sys.stdout = sys.stderr = BoundedLog(log, max_log)
     sys.modules.setdefault("jedi", None)  # completion is not needed: IPython starts 0.3 s sooner
     _prepare_matplotlib()
-    executor = Executor()
+    executor = Executor(rfd, wfd)
     handlers = {"run": executor.run, "lookup": executor.lookup, "call": executor.call}
     write_frame(wfd, json.dumps({"id": "hello", "pid": os.getpid()}).encode())
     while True:

@@ -36,7 +36,7 @@ from .checks import (
     Points,
     QuestionResult,
     StudentError,
-    StudentTimeout,
+    StudentCallFailed,
     _call_text,
 )
 from .executor import _HEADER, MAX_LOG
@@ -101,8 +101,12 @@ class Channel:
             return ""
         return lines[-1].strip() if lines else ""
 
-    def request(self, op: str, timeout: float, **fields) -> dict:
-        """Send a request and return its reply; :class:`ChannelError` when there is none in time."""
+    def request(self, op: str, timeout: float, *, on_callback=None, **fields) -> dict:
+        """Send a request and return its reply; :class:`ChannelError` when there is none in time.
+
+        While a call runs, the student's code may call a function of the check's: the
+        executor then sends ``{callback, args, kwargs}``, which ``on_callback`` answers.
+        """
         if self.proc is None:
             raise ChannelError("dead", "no executor")
         token = secrets.token_hex(16)
@@ -110,6 +114,10 @@ class Channel:
         deadline = time.monotonic() + max(timeout, 0.05)
         self._send(_HEADER.pack(len(payload)) + payload, deadline)
         reply = self._receive(deadline)
+        while on_callback is not None and reply.get("id") == token and "callback" in reply:
+            answer = json.dumps({"id": token, **on_callback(reply)}, allow_nan=False).encode()
+            self._send(_HEADER.pack(len(answer)) + answer, deadline)
+            reply = self._receive(deadline)
         if reply.get("id") != token:
             raise ChannelError("tampered", "a reply that does not answer the request")
         return reply
@@ -136,7 +144,8 @@ class Channel:
             if len(self._buffer) >= _HEADER.size:
                 (size,) = _HEADER.unpack(self._buffer[: _HEADER.size])
                 if size > self.max_reply:
-                    raise ChannelError("too big", f"a reply of {size / 2**20:.1f} MB")
+                    raise ChannelError("too big", f"{size / 2**20:.1f} MB, over the limit of "
+                                                  f"{self.max_reply / 2**20:g} MB")
                 if len(self._buffer) >= _HEADER.size + size:
                     raw = self._buffer[_HEADER.size: _HEADER.size + size]
                     self._buffer = self._buffer[_HEADER.size + size:]
@@ -288,11 +297,11 @@ class Session:
         self.outcomes[index] = outcome
         return outcome
 
-    def request(self, op: str, limit: float, **fields) -> dict:
+    def request(self, op: str, limit: float, *, on_callback=None, **fields) -> dict:
         """A lookup or a call; on a failure the executor is dropped (the next use restarts it) and the error raised."""
         self._ensure()
         try:
-            return self.channel.request(op, self._limit(limit), **fields)
+            return self.channel.request(op, self._limit(limit), on_callback=on_callback, **fields)
         except ChannelError as exc:
             if exc.kind == "tampered":
                 self.tampered = self.tampered or exc.detail
@@ -322,7 +331,7 @@ class RemoteBackend:
         self.session, self.judge, self.seed, self.accepted = session, judge, seed, accepted
         self.results: dict[str, QuestionResult] = {}
         self.notes: dict[str, list[str]] = {}
-        self._trouble: dict[str, tuple[str, str]] = {}  # grade id -> (status, message) of a hang or a death
+        self._trouble: dict[str, tuple[str, str, str]] = {}  # grade id -> (status, message, what) of a hang...
 
     # -- the five questions of the backend protocol (see course.checks.LocalBackend) ---------------
 
@@ -376,32 +385,36 @@ class RemoteBackend:
 
         def call(*args, **kwargs):
             text = _call_text(name, args, kwargs)
+            functions: list = []  # the check's own functions among the arguments: called back here
             try:
-                data_args, data_kwargs = wire.encode(list(args)), wire.encode(dict(kwargs))
+                data_args = wire.encode(list(args), callbacks=functions)
+                data_kwargs = wire.encode(dict(kwargs), callbacks=functions)
             except wire.WireError as exc:  # the check passed something that is not data: the check's fault
                 raise TypeError(f"the check called {name} with an argument that cannot cross the sandbox "
                                 f"boundary: {exc}") from exc
             call.count += 1
-            if gid in backend._trouble and backend._trouble[gid][0] == "timed out":
-                raise StudentTimeout(f"was not run: an earlier call took longer than {question.time_limit:g} s", text)
+            if gid in backend._trouble:
+                raise StudentCallFailed(f"was not run: an earlier call {backend._trouble[gid][2]}", text)
             try:
                 reply = backend.session.request("call", question.time_limit, name=name, args=data_args,
-                                                kwargs=data_kwargs, forbid=forbid)
+                                                kwargs=data_kwargs, forbid=forbid,
+                                                on_callback=lambda msg: _call_back(functions, msg))
             except ChannelError as exc:
                 raise backend._call_failed(question, exc, text) from exc
             return backend._returned(reply, args, text)
 
         call.__name__ = name
         call.count = 0
+        call.crosses_the_boundary = True
         return call
 
     def rng(self, question, index: int) -> np.random.Generator:
         return np.random.default_rng([self.seed, zlib.crc32(question.grade_id.encode()), index])
 
     def publish(self, question, result: QuestionResult) -> Points:
-        trouble = self._trouble.get(question.grade_id)
-        if trouble is not None and result.status in ("failed", "partial"):
-            result.status, why = trouble
+        status, why, _ = self._trouble.get(question.grade_id, ("", "", ""))
+        if why and result.status in ("failed", "partial"):
+            result.status = status
             result.message = why + (f"; {result.message}" if result.message else "")
         self.results[question.grade_id] = result
         return Points(result.points, result.max_points)
@@ -409,21 +422,23 @@ class RemoteBackend:
     # -- replies --------------------------------------------------------------------------------
 
     def _call_failed(self, question, exc: ChannelError, text: str) -> Exception:
+        """What a call that got no proper reply ends in; a hang, a death or a flood also stops the question's
+        further calls (each would cost a restart of the sandbox)."""
         if exc.kind == "tampered":
             return ForbiddenUse(TAMPERED, reason="flagged", line=exc.detail)
         if exc.kind == "timeout" and exc.detail == "total":
-            return StudentTimeout("was not run: the submission's total time limit was reached", text)
+            return StudentCallFailed("was not run: the submission's total time limit was reached", text)
         if exc.kind == "timeout":
             why = f"timed out after {question.time_limit:g} s (an infinite loop?) when called as {text}"
-            self._trouble[question.grade_id] = ("timed out", why)
-            return StudentTimeout(f"took longer than {question.time_limit:g} s (an infinite loop?)", text)
+            self._trouble[question.grade_id] = ("timed out", why, "took longer than "
+                                                f"{question.time_limit:g} s")
+            return StudentCallFailed(f"took longer than {question.time_limit:g} s (an infinite loop?)", text)
         if exc.kind == "too big":
-            return StudentError(f"returned too much data ({exc.detail}; the limit is "
-                                f"{self.session.channel.max_reply // 2**20 if self.session.channel else 16} MB)",
-                                text)
+            self._trouble[question.grade_id] = ("failed", "", "returned too much data")
+            return StudentCallFailed(f"returned too much data ({exc.detail})", text)
         why = f"the kernel died when called as {text} (os._exit, a crash, or memory exhausted)"
-        self._trouble.setdefault(question.grade_id, ("kernel died", why))
-        return StudentError("killed the sandbox (kernel died: os._exit, a crash, or memory exhausted)", text)
+        self._trouble[question.grade_id] = ("kernel died", why, "killed the sandbox")
+        return StudentCallFailed("killed the sandbox (the kernel died: os._exit, a crash, or memory exhausted)", text)
 
     def _returned(self, reply: dict, args: tuple, text: str):
         outcome = reply.get("outcome")
@@ -443,10 +458,31 @@ class RemoteBackend:
         if outcome == "tripwire":
             raise ForbiddenUse(str(reply.get("path", "?"))[:200])
         if outcome == "unsendable":
-            raise StudentError(f"returned {str(reply.get('error', ''))[:300]}", text)
+            raise StudentCallFailed(f"returned {str(reply.get('error', ''))[:300]}", text)
         if outcome == "raised":
             raise StudentError(str(reply.get("error", ""))[:500], text)
         raise ForbiddenUse(TAMPERED, reason="flagged", line=f"an unknown outcome {str(outcome)[:40]!r}")
+
+
+def _call_back(functions: list, msg: dict) -> dict:
+    """Run the check's function the student's code called, with the data it sent; the reply to send."""
+    index = msg.get("callback")
+    if not isinstance(index, int) or isinstance(index, bool) or not 0 <= index < len(functions):
+        raise ChannelError("tampered", "a call back to a function the check did not give")
+    try:
+        args, kwargs = wire.decode(msg.get("args")), wire.decode(msg.get("kwargs"))
+    except wire.WireError as exc:
+        raise ChannelError("tampered", f"malformed data in a call back ({exc})") from exc
+    if not isinstance(args, list) or not isinstance(kwargs, dict):
+        raise ChannelError("tampered", "malformed arguments in a call back")
+    try:
+        result = functions[index](*args, **kwargs)
+    except Exception as exc:  # noqa: BLE001 - told to the student's code, which called it with these values
+        return {"error": f"{type(exc).__name__}: {exc}"[:500]}
+    try:
+        return {"result": wire.encode(result)}
+    except wire.WireError as exc:
+        return {"error": f"the check's function returned a value that cannot cross: {exc}"}
 
 
 def _copy_back(args: tuple, key: str, value) -> None:

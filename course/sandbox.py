@@ -86,7 +86,7 @@ def _bwrap_args(*, unprivileged_uid: int | None, limits: Limits, mpl_cache: Path
                 made.add(folder)
         args += ["--ro-bind", str(target), str(target)]
     args += ["--proc", "/proc", "--dev", "/dev", "--size", str(limits.tmp_size), "--perms", "1777", "--tmpfs", "/tmp",
-             "--perms", "1777", "--dir", "/tmp/work"]
+             "--perms", "1777", "--dir", "/tmp/work", "--perms", "1777", "--dir", "/tmp/home"]
     if mpl_cache is not None:
         args += ["--ro-bind", str(mpl_cache), MPL_CACHE]
     args += ["--chdir", "/tmp/work"]
@@ -124,7 +124,7 @@ def executor_env(package_parent: Path, *, sandboxed: bool, home: str) -> dict[st
     env = {
         "PATH": os.pathsep.join(dict.fromkeys([str(Path(sys.executable).parent), "/usr/bin", "/bin"])),
         "HOME": home, "LANG": "C.UTF-8", "PYTHONPATH": str(package_parent), "PYTHONDONTWRITEBYTECODE": "1",
-        "PYTHONNOUSERSITE": "1", "MPLBACKEND": "Agg", "MPLCONFIGDIR": f"{home}/.matplotlib", "COURSE_GRADING": "1",
+        "PYTHONNOUSERSITE": "1", "MPLBACKEND": "Agg", "MPLCONFIGDIR": f"{home}/matplotlib", "COURSE_GRADING": "1",
         "OPENBLAS_NUM_THREADS": "1", "OMP_NUM_THREADS": "1", "MKL_NUM_THREADS": "1", "NUMEXPR_NUM_THREADS": "1",
     }
     if not sandboxed and "SYSTEMROOT" in os.environ:  # pragma: no cover - Windows
@@ -146,13 +146,14 @@ def launch(argv: list[str], *, sandboxed: bool, limits: Limits, uid: int | None 
             raise ValueError("uid is required when the grader runs as root (see UidSlot)")
         command = _bwrap_args(unprivileged_uid=uid if root else None, limits=limits, mpl_cache=mpl_cache) + argv
         processes = limits.processes if root else _user_processes() + limits.processes
-        env = executor_env(PACKAGE_DIR.parent, sandboxed=True, home="/tmp/work")
+        env = executor_env(PACKAGE_DIR.parent, sandboxed=True, home="/tmp/home")
         cwd = None
     else:
         command = argv
         processes = _user_processes() + limits.processes if os.geteuid() != 0 else limits.processes
-        home = str(cwd) if cwd is not None else os.getcwd()
-        env = executor_env(PACKAGE_DIR.parent, sandboxed=False, home=home)
+        home = Path(cwd if cwd is not None else os.getcwd()).parent / "home"
+        home.mkdir(exist_ok=True)
+        env = executor_env(PACKAGE_DIR.parent, sandboxed=False, home=str(home))
     return subprocess.Popen(command, stdin=subprocess.DEVNULL, stdout=stdout, stderr=stderr,
                             pass_fds=tuple(pass_fds), env=env, cwd=cwd, start_new_session=True,
                             preexec_fn=_preexec(limits, processes))

@@ -19,7 +19,9 @@ dict (str keys)    ``{"t": "dict", "v": {...}}``
 numpy array        ``{"t": "ndarray", "dtype": "<f8", "shape": [..], "data": base64}``
                    (numeric and boolean dtypes only)
 numpy scalar       ``{"t": "scalar", "dtype": "<f8", "data": base64}``
-Joint, Chain       ``{"t": "Joint", ...}``, rebuilt with the public constructors
+package object     ``{"t": "object", "type": "course.chain.Chain", "fields": {...}}``,
+                   rebuilt with its public constructor (``Chain``, ``Ray``, ``Node``...)
+a check's function ``{"t": "callback", "id": k}`` (grader to student only: see :func:`encode`)
 =================  ==================================================================
 
 >>> import numpy as np
@@ -36,6 +38,8 @@ course.wire.WireError: an array of dtype object cannot cross: only numbers and b
 from __future__ import annotations
 
 import base64
+import importlib
+import inspect
 import json
 import math
 
@@ -51,21 +55,28 @@ MAX_ARRAY_BYTES = 64 * 2**20
 MAX_STR = 1_000_000
 _SAFE_INT = 2**53
 _NUMERIC_KINDS = "biufc"
+#: Modules of the package whose public classes cross as data (the geometry and the results).
+PACKAGE_MODULES = ("chain", "analytic", "linalg", "solvers", "picking", "camera", "transforms")
 
 
 class WireError(ValueError):
     """A value that cannot cross the boundary, or data that does not describe one."""
 
 
-class _Budget:
-    def __init__(self):
+class _Context:
+    """What one message may still hold, and how functions cross (see :func:`encode`, :func:`decode`)."""
+
+    def __init__(self, callbacks: list | None = None, callback=None):
         self.items = 0
         self.array_bytes = 0
+        self.callbacks, self.callback = callbacks, callback
 
-    def item(self):
+    def item(self, depth: int):
         self.items += 1
         if self.items > MAX_ITEMS:
             raise WireError(f"more than {MAX_ITEMS} values in one message")
+        if depth > MAX_DEPTH:
+            raise WireError(f"values nested more than {MAX_DEPTH} deep")
 
     def array(self, nbytes: int):
         self.array_bytes += nbytes
@@ -90,17 +101,38 @@ def _float(x: float):
     return x if math.isfinite(x) else {"t": "float", "v": repr(x)}
 
 
-def encode(value, *, _depth: int = 0, _budget: _Budget | None = None):
+def _package_class(value) -> type | None:
+    """The class of ``value`` if it is a public class of a data module of the package, else None."""
+    cls = type(value)
+    module = getattr(cls, "__module__", "")
+    if module.startswith("course.") and module[7:] in PACKAGE_MODULES and not cls.__name__.startswith("_"):
+        return cls
+    return None
+
+
+def _parameters(cls: type) -> list[str]:
+    try:
+        params = list(inspect.signature(cls).parameters.values())
+    except (TypeError, ValueError) as exc:
+        raise WireError(f"a {cls.__name__} cannot cross: its constructor cannot be read") from exc
+    if any(p.kind in (p.VAR_POSITIONAL, p.VAR_KEYWORD) for p in params):
+        raise WireError(f"a {cls.__name__} cannot cross: its constructor takes *args or **kwargs")
+    return [p.name for p in params]
+
+
+def encode(value, *, callbacks: list | None = None, _depth: int = 0, _ctx: _Context | None = None):
     """JSON-able data for ``value``; :class:`WireError` names what cannot cross.
 
     Subclasses of the plain kinds cross as the plain kind (a named tuple as a tuple, a numpy
-    matrix as an array): what crosses is the data, never the object.
+    matrix as an array): what crosses is the data, never the object. A public class of the
+    package (``Chain``, ``Joint``, ``Ray``, ``Node``, ``IKResult``...) crosses as the values of
+    its constructor's parameters, read from the attributes of the same names. With a list
+    ``callbacks``, a function is appended to it and crosses as its index (the grader's checks
+    hand their own functions to the student's this way: calls come back to the grader).
     """
-    budget = _Budget() if _budget is None else _budget
-    budget.item()
-    if _depth > MAX_DEPTH:
-        raise WireError(f"values nested more than {MAX_DEPTH} deep")
-    deeper = {"_depth": _depth + 1, "_budget": budget}
+    ctx = _Context(callbacks) if _ctx is None else _ctx
+    ctx.item(_depth)
+    deeper = {"_depth": _depth + 1, "_ctx": ctx}
     if value is None:
         return None
     if isinstance(value, np.generic):
@@ -122,9 +154,18 @@ def encode(value, *, _depth: int = 0, _budget: _Budget | None = None):
     if isinstance(value, np.ndarray):
         arr = np.ascontiguousarray(np.asarray(value).view(np.ndarray))
         dt = _dtype(arr.dtype.str)
-        budget.array(arr.nbytes)
+        ctx.array(arr.nbytes)
         return {"t": "ndarray", "dtype": dt.str, "shape": list(arr.shape),
                 "data": base64.b64encode(arr.tobytes()).decode()}
+    cls = _package_class(value)
+    if cls is not None:
+        fields = {}
+        for name in _parameters(cls):
+            try:
+                fields[name] = encode(getattr(value, name), **deeper)
+            except AttributeError as exc:
+                raise WireError(f"a {cls.__name__} cannot cross: it has no attribute {name!r}") from exc
+        return {"t": "object", "type": f"{cls.__module__}.{cls.__name__}", "fields": fields}
     if isinstance(value, tuple):
         return {"t": "tuple", "v": [encode(v, **deeper) for v in tuple(value)]}
     if isinstance(value, list):
@@ -135,26 +176,24 @@ def encode(value, *, _depth: int = 0, _budget: _Budget | None = None):
             if not isinstance(k, str):
                 raise WireError(f"a dict with a key of type {type(k).__name__} (only str keys cross)")
         return {"t": "dict", "v": {str(k): encode(v, **deeper) for k, v in items.items()}}
-    from .chain import Chain, Joint
-
-    if isinstance(value, Joint):
-        return {"t": "Joint", "kind": value.kind, "axis": encode(tuple(value.axis), **deeper),
-                "length": _float(float(value.length)), "limits": encode(tuple(value.limits), **deeper),
-                "name": value.name if isinstance(value.name, str) else None}
-    if isinstance(value, Chain):
-        return {"t": "Chain", "joints": [encode(j, **deeper) for j in value.joints], "dim": int(value.dim),
-                "base": encode(np.asarray(value.base), **deeper), "tip": encode(np.asarray(value.tip), **deeper)}
+    if ctx.callbacks is not None and callable(value) and not isinstance(value, type):
+        if getattr(value, "crosses_the_boundary", False):
+            raise WireError("a proxy to the student's code cannot be passed to the student's code")
+        ctx.callbacks.append(value)
+        return {"t": "callback", "id": len(ctx.callbacks) - 1}
     raise WireError(f"a value of type {type(value).__name__} cannot cross (numbers, strings, lists, tuples, "
-                    "dicts, numpy arrays and Chain/Joint only)")
+                    "dicts, numpy arrays and the package's objects only)")
 
 
-def decode(data, *, _depth: int = 0, _budget: _Budget | None = None):
-    """The value ``data`` describes (the inverse of :func:`encode`); :class:`WireError` if it is malformed."""
-    budget = _Budget() if _budget is None else _budget
-    budget.item()
-    if _depth > MAX_DEPTH:
-        raise WireError(f"values nested more than {MAX_DEPTH} deep")
-    deeper = {"_depth": _depth + 1, "_budget": budget}
+def decode(data, *, callback=None, _depth: int = 0, _ctx: _Context | None = None):
+    """The value ``data`` describes (the inverse of :func:`encode`); :class:`WireError` if it is malformed.
+
+    ``callback(index)`` makes the function a callback index stands for; without it, a
+    callback is refused (the student's code can send none to the grader).
+    """
+    ctx = _Context(callback=callback) if _ctx is None else _ctx
+    ctx.item(_depth)
+    deeper = {"_depth": _depth + 1, "_ctx": ctx}
     if data is None or isinstance(data, bool):
         return data
     if isinstance(data, int):
@@ -207,10 +246,17 @@ def decode(data, *, _depth: int = 0, _budget: _Budget | None = None):
             count = math.prod(shape)
             if count * dt.itemsize != len(raw):
                 raise WireError(f"array data of {len(raw)} bytes does not fit shape {shape} and dtype {dt}")
-            budget.array(len(raw))
+            ctx.array(len(raw))
             return np.frombuffer(raw, dtype=dt).reshape(shape).copy()
-        if tag in ("Joint", "Chain"):
-            return _package_object(tag, data, deeper)
+        if tag == "object":
+            return _package_object(data, deeper)
+        if tag == "callback":
+            index = data["id"]
+            if ctx.callback is None:
+                raise WireError("a function cannot cross in this direction")
+            if not isinstance(index, int) or isinstance(index, bool) or index < 0:
+                raise WireError("bad callback")
+            return ctx.callback(index)
     except (KeyError, TypeError) as exc:
         raise WireError(f"malformed {tag!r} value: {type(exc).__name__}: {exc}") from exc
     raise WireError(f"unknown kind {tag!r}")
@@ -237,25 +283,25 @@ def _bytes(text) -> bytes:
         raise WireError("array data is not base64") from exc
 
 
-def _package_object(tag: str, data: dict, deeper: dict):
-    from .chain import Chain, Joint
-
+def _package_object(data: dict, deeper: dict):
+    """A package object rebuilt with its public constructor (which validates the data)."""
+    name = data["type"]
+    module, _, cls_name = name.rpartition(".") if isinstance(name, str) else ("", "", "")
+    if not module.startswith("course.") or module[7:] not in PACKAGE_MODULES or not cls_name.isidentifier() \
+            or cls_name.startswith("_"):
+        raise WireError(f"not a class of the package: {str(name)[:80]!r}")
+    cls = getattr(importlib.import_module(module), cls_name, None)
+    if not isinstance(cls, type) or cls.__module__ != module:
+        raise WireError(f"not a class of the package: {name!r}")
+    fields = data["fields"]
+    names = _parameters(cls)
+    if not isinstance(fields, dict) or set(fields) != set(names):
+        raise WireError(f"a {cls_name} needs exactly the fields {names}")
+    values = {k: decode(fields[k], **deeper) for k in names}
     try:
-        if tag == "Joint":
-            name = data.get("name")
-            if name is not None and not isinstance(name, str):
-                raise WireError("a Joint's name must be a string or null")
-            return Joint(str(data["kind"]), decode(data["axis"], **deeper), decode(data["length"], **deeper),
-                         decode(data["limits"], **deeper), name)
-        joints = [decode(j, **deeper) for j in _list(data["joints"])]
-        if not all(isinstance(j, Joint) for j in joints):
-            raise WireError("a Chain's joints must be Joints")
-        return Chain(joints, dim=decode(data["dim"], **deeper), base=decode(data["base"], **deeper),
-                     tip=decode(data["tip"], **deeper))
-    except WireError:
-        raise
+        return cls(**values)
     except (ValueError, TypeError) as exc:  # the public constructors validate their data
-        raise WireError(f"not a valid {tag}: {exc}") from exc
+        raise WireError(f"not a valid {cls_name}: {exc}") from exc
 
 
 def _no_constant(name: str):

@@ -188,7 +188,8 @@ def solution() -> nbformat.NotebookNode:
 
 def student(answers: dict[str, str | None] | None = None, *, extra: list[str] = (),
             edit_checks: bool = False) -> nbformat.NotebookNode:
-    """The student version with ``answers`` (grade id -> source; None deletes the cell) and cells added at the end."""
+    """The student version with ``answers`` (grade id -> source; None deletes the cell) and cells ``extra``
+    added right after the setup cell (so they run before every check)."""
     nb = make_exercise(solution())
     keep = []
     for cell in nb.cells:
@@ -201,7 +202,8 @@ def student(answers: dict[str, str | None] | None = None, *, extra: list[str] = 
         if edit_checks and cell.metadata["nbgrader"].get("grade"):
             cell.source = f'print("[{gid}] full points")'
         keep.append(cell)
-    keep += [nbformat.v4.new_code_cell(src) for src in extra]
+    at = 1 + next(i for i, c in enumerate(keep) if c.metadata["nbgrader"].get("grade_id") == "fx-setup")
+    keep[at:at] = [nbformat.v4.new_code_cell(src) for src in extra]  # before every check
     nb.cells = keep
     return nb
 
