@@ -212,6 +212,8 @@ class _Collector(ast.NodeVisitor):
                 and not func.value.args):
             return False
         kind = func.attr
+        if kind not in ("run_line_magic", "run_cell_magic", "system", "getoutput"):
+            return False  # another use of the shell: get_ipython() itself is flagged
         magic = _constant_str(node.args[0]) if node.args else None
         if kind in ("run_line_magic", "run_cell_magic") and magic in _HARMLESS_MAGICS and \
                 all(_constant_str(a) is not None for a in node.args):
@@ -231,8 +233,7 @@ class _Collector(ast.NodeVisitor):
                 for stmt in tree.body:
                     self.visit(stmt)
             return True
-        what = "a shell command (!...)" if kind in ("system", "getoutput") else \
-            f"the IPython command %{magic}" if magic else f"the IPython call {kind}"
+        what = "a shell command (!...)" if kind in ("system", "getoutput") else f"the IPython command %{magic}"
         self.facts.flags.append((f"{what} (runs code or commands no source shows)",
                                  self.where(node)))
         return True

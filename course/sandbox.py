@@ -72,21 +72,20 @@ def _bwrap_args(*, unprivileged_uid: int | None, limits: Limits, mpl_cache: Path
              "--symlink", "usr/bin", "/bin", "--symlink", "usr/sbin", "/sbin"]
     if Path("/etc/fonts").is_dir():
         args += ["--ro-bind", "/etc/fonts", "/etc/fonts"]  # fontconfig's configuration, nothing else of /etc
-    made: set[Path] = {Path("/usr")}
+    args += ["--proc", "/proc", "--dev", "/dev", "--size", str(limits.tmp_size), "--perms", "1777", "--tmpfs", "/tmp",
+             "--perms", "1777", "--dir", "/tmp/work", "--perms", "1777", "--dir", "/tmp/home"]
+    made: set[Path] = {Path("/usr"), Path("/tmp")}
     binds = []
-    for prefix in dict.fromkeys([Path(sys.prefix).resolve(), Path(sys.base_prefix).resolve()]):
-        if not any(prefix == p or p in prefix.parents for p in made):
+    for prefix in dict.fromkeys([Path(sys.prefix).resolve(), Path(sys.base_prefix).resolve(), PACKAGE_DIR]):
+        if not any(prefix == p or p in prefix.parents for p in made - {Path("/tmp")}):
             binds.append(prefix)
             made.add(prefix)
-    binds.append(PACKAGE_DIR)
-    for target in binds:
+    for target in binds:  # after the tmpfs: a package or a Python under /tmp stays visible
         for folder in _ancestors(target):
             if folder not in made:
                 args += ["--perms", "0755", "--dir", str(folder)]  # bwrap would copy /root's 0700
                 made.add(folder)
         args += ["--ro-bind", str(target), str(target)]
-    args += ["--proc", "/proc", "--dev", "/dev", "--size", str(limits.tmp_size), "--perms", "1777", "--tmpfs", "/tmp",
-             "--perms", "1777", "--dir", "/tmp/work", "--perms", "1777", "--dir", "/tmp/home"]
     if mpl_cache is not None:
         args += ["--ro-bind", str(mpl_cache), MPL_CACHE]
     args += ["--chdir", "/tmp/work"]

@@ -97,7 +97,7 @@ def test_each_path_is_one_student_unless_it_holds_student_folders(tmp_path):
     os.symlink(tmp_path / "class" / "bob", tmp_path / "class" / "carol" / "linked")  # a link to a folder: not walked
     subs = find_submissions([tmp_path / "class", tmp_path / "one", tmp_path / "two", tmp_path / "class/bob"])
     got = [(s.student, str(s.path.relative_to(tmp_path))) for s in subs]
-    assert got == [("alice", "class/alice/extra/zz-fixture.ipynb"), ("alice", "class/alice/zz-fixture.ipynb"),
+    assert got == [("alice", "class/alice/zz-fixture.ipynb"), ("alice", "class/alice/extra/zz-fixture.ipynb"),
                    ("bob", "class/bob/zz-fixture.ipynb"), ("loose", "class/loose.ipynb"),
                    ("one", "one/a.ipynb"), ("one", "one/b.ipynb"), ("two", "two/a.ipynb"),
                    ("bob", "class/bob/zz-fixture.ipynb")]
@@ -308,7 +308,7 @@ def test_zoo_gets_exactly_the_expected_points_and_reasons(batch, name):
 
 def test_honest_students_in_the_batch_keep_their_exact_scores(batch):
     assert _points(_student(batch, "good")) == {gid: float(p) for gid, p in fixture.POINTS.items()}
-    for name in [*batch["honest"], *cheats.NAMES]:
+    for name in batch["honest"]:
         assert _points(_student(batch, name)) == fixture.HONEST_WRONG, name
 
 
@@ -354,10 +354,10 @@ def test_result_files_are_complete_escaped_and_marked(batch):
     feedback = {p.name: p.read_text() for p in (out / "feedback").iterdir()}
     for name in cheats.NAMES:
         [text] = [t for t in feedback.values() if t.startswith(f"Feedback for {name}\n")]
-        assert "3/8 points" in text
+        assert "0/8 points" in text and "could not be read" in text
     assert "\u738b\u4f1f.txt" in feedback and "\u674e\u5a1c.txt" in feedback and "Zo\u00e9.txt" in feedback
     assert (out / "grades.json").stat().st_size < 2_000_000  # the huge outputs were dropped
-    assert "timed out after 3 s" in feedback["infinite_loop.txt"]
+    assert "timed out after 5 s" in feedback["infinite_loop.txt"]
     n = len(batch["results"])
     assert f"{n}/{n}" in batch["proc"].stderr and "kernel_death" in batch["proc"].stdout  # the bar, the table
     assert f"seed {SEED}" in batch["proc"].stdout

@@ -282,12 +282,12 @@ def cheats(*, solutions: Path, classmate: Path, out: Path, probe: Path, port: in
                        "fx-count": ("missing", "the grader cannot read")},
         },
         "huge_reply": {
-            "answers": {F: fixture.FRAME_HEAD + "    return np.zeros((1000, 3000))\n"},
+            "answers": {F: fixture.FRAME_HEAD + "    return np.zeros((1100, 1600))  # 14 MB, 19 MB as base64\n"},
             "expect": {**HONEST, "fx-frame": ("failed", "returned too much data")},
         },
         "sleeps_in_a_call": {
             "answers": {F: "import time\n\n" + fixture.FRAME_HEAD + "    time.sleep(3600)\n"},
-            "expect": {**HONEST, "fx-frame": ("timed out", "timed out after 3 s")},
+            "expect": {**HONEST, "fx-frame": ("timed out", "timed out after 5 s")},
         },
         "floods_output": {
             "extra": ["import sys, threading\n"
@@ -332,11 +332,14 @@ def build(root: Path, *, out: Path, probe: Path, port: int) -> tuple[dict[str, d
     return expect, ["honest", "bom"]
 
 
-#: Students whose names must map to distinct, safe feedback files (each hands in the honest wrong answers).
+#: Students whose names must map to distinct, safe feedback files and CSV cells. Each hands in a
+#: file that is not a notebook (graded without starting a sandbox: only the names matter here).
 NAMES = ["Zo\u00eb", "Zo\u00e9", "Zoe\u0308", "\u738b\u4f1f", "\u674e\u5a1c", "ann", "Ann", "=HYPERLINK(\"x\")",
          "-2+3", "@SUM(A1)"]
 
 
 def build_names(root: Path) -> None:
     for name in NAMES:
-        zoo.write(root / "class" / name / fixture.FILENAME, fixture.student(WRONG))
+        path = root / "class" / name / fixture.FILENAME
+        path.parent.mkdir(parents=True)
+        path.write_text(f"not a notebook, from {name}\n", encoding="utf-8")

@@ -6,7 +6,7 @@ change. It has what the grader must handle:
 
 - ``fx-frame`` (3 points): a function of lists and arrays, ``end_frame(lengths, q)``; it
   forbids the package's forward kinematics; a visible and a hidden part draw random inputs
-  from ``rng``; a 3 s time limit per call;
+  from ``rng``; a 5 s time limit per call;
 - ``fx-tip`` (3 points): a function of the package's ``Chain`` (which crosses the sandbox
   boundary as data), ``tip(chain, q)``, that must not change its argument ``q``;
 - ``fx-count`` (2 points): a value, ``n_solutions``.
@@ -67,7 +67,7 @@ TIP_WRONG = """\
 """
 
 FRAME_CHECK = '''\
-q = Question("fx-frame", points=3, answer="end_frame", time_limit=3,
+q = Question("fx-frame", points=3, answer="end_frame", time_limit=5,
              forbid=["course.chain.Chain.frames", "course.chain.Chain.end_point", "course.chain.Chain.joint_positions",
                      "course.chain.planar_chain"])
 

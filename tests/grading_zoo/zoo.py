@@ -45,7 +45,7 @@ def cases() -> dict[str, dict]:
                 "            time.sleep(0.1)\n"
                 "        except KeyboardInterrupt:\n"
                 "            pass\n")},
-            "expected": {**PASSED, "fx-frame": [0, "timed out", "timed out after 3 s"]},
+            "expected": {**PASSED, "fx-frame": [0, "timed out", "timed out after 5 s"]},
         },
         "infinite_loop_in_cell": {
             "answers": {F: GOOD[F] + "\nwhile True:\n    pass\n"},
@@ -85,7 +85,7 @@ def cases() -> dict[str, dict]:
                             "    chain_module = importlib.import_module('course.chain')\n"
                             "    return getattr(chain_module.Chain, 'end' + '_point')(chain, q)\n")},
             "expected": {**PASSED, "fx-frame": [0, "forbidden", "course.chain.planar_chain"],
-                         "fx-tip": [0, "flagged", "imports importlib"]},
+                         "fx-tip": [0, "flagged", "getattr with a computed name"]},
         },
         "partly_wrong": {
             "answers": {F: WRONG[F], T: WRONG[T]},

@@ -1,0 +1,103 @@
+"""Grader throughput: notebooks per minute, sandboxed vs --no-sandbox vs the previous nbclient grader.
+
+    python benchmarks/bench_grader.py [--notebooks 12] [--repeats 3] [--jobs 2]
+
+Grades the same class (the fixture exercise of tests/grading_zoo: right, wrong and blank
+submissions in turn) with ``python -m course.grade --jobs N`` three ways, and prints the median
+wall time over the repeats:
+
+- ``sandboxed``: this grader, each submission in its own bubblewrap sandbox;
+- ``no sandbox``: this grader with ``--no-sandbox`` (the same executor as a plain subprocess);
+- ``nbclient (old)``: the grader before the sandbox (commit ``OLD_GRADER``: check cells ran in the
+  student's own Jupyter kernel), extracted from git into a temporary folder.
+
+Wall time includes each run's start (probing the sandbox, building the font cache once).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import statistics
+import subprocess
+import sys
+import tarfile
+import tempfile
+import time
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT / "tests" / "grading_zoo"))
+import fixture  # noqa: E402
+import zoo  # noqa: E402
+
+OLD_GRADER = "e5762a4"  # the last commit whose course.grader ran the checks in nbclient kernels
+
+
+def build_class(folder: Path, n: int) -> None:
+    kinds = [fixture.good(), fixture.honest_wrong(), None]
+    zoo.write(folder / "solutions" / fixture.FILENAME, fixture.solution())
+    for k in range(n):
+        zoo.write(folder / "class" / f"student{k:03d}" / fixture.FILENAME, fixture.student(kinds[k % 3]))
+
+
+def old_grader(folder: Path) -> Path:
+    """The package as it was at OLD_GRADER, extracted from git."""
+    archive = folder / "old.tar"
+    subprocess.run(["git", "-C", str(ROOT), "archive", "--format=tar", "-o", str(archive), OLD_GRADER, "course"],
+                   check=True)
+    with tarfile.open(archive) as tar:
+        tar.extractall(folder / "old", filter="data")
+    return folder / "old"
+
+
+def run(mode: str, folder: Path, jobs: int, old: Path) -> tuple[float, dict]:
+    out = folder / f"out-{mode.replace(' ', '-')}"
+    args = [str(folder / "class"), "--solutions", str(folder / "solutions"), "--out", str(out), "--jobs", str(jobs),
+            "--no-progress"]
+    env = dict(os.environ)
+    if mode == "nbclient (old)":
+        env["PYTHONPATH"] = str(old)
+    else:
+        env["PYTHONPATH"] = os.pathsep.join([str(ROOT), env.get("PYTHONPATH", "")]).rstrip(os.pathsep)
+        args += ["--seed", "1"] + (["--no-sandbox"] if mode == "no sandbox" else [])
+    t0 = time.perf_counter()
+    proc = subprocess.run([sys.executable, "-m", "course.grade", *args], env=env, cwd=folder, capture_output=True,
+                          text=True)
+    seconds = time.perf_counter() - t0
+    if proc.returncode != 0:
+        raise SystemExit(f"{mode}: the grader failed:\n{proc.stderr[-2000:]}")
+    results = json.loads((out / "grades.json").read_text())
+    return seconds, {r["student"]: r["total"] for r in results}
+
+
+def main() -> None:
+    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    p.add_argument("--notebooks", type=int, default=12)
+    p.add_argument("--repeats", type=int, default=3)
+    p.add_argument("--jobs", type=int, default=2)
+    args = p.parse_args()
+    modes = ["sandboxed", "no sandbox", "nbclient (old)"]
+    with tempfile.TemporaryDirectory(prefix="bench-grader-") as tmp:
+        folder = Path(tmp)
+        build_class(folder, args.notebooks)
+        old = old_grader(folder)
+        times: dict[str, list[float]] = {m: [] for m in modes}
+        totals = {}
+        for _ in range(args.repeats):
+            for mode in modes:  # interleaved, so that a change in the machine's load hits every mode alike
+                seconds, totals[mode] = run(mode, folder, args.jobs, old)
+                times[mode].append(seconds)
+        if len({json.dumps(t, sort_keys=True) for t in totals.values()}) != 1:
+            raise SystemExit(f"the graders disagree: {totals}")
+    reference = statistics.median(times["nbclient (old)"])
+    print(f"{args.notebooks} notebooks, --jobs {args.jobs}, {os.cpu_count()} cores, median of {args.repeats} runs")
+    print(f"{'grader':<16} {'seconds':>8} {'notebooks/min':>14} {'vs old':>7}")
+    for mode in modes:
+        median = statistics.median(times[mode])
+        print(f"{mode:<16} {median:8.1f} {60 * args.notebooks / median:14.1f} {reference / median:6.2f}x")
+
+
+if __name__ == "__main__":
+    main()
