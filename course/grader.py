@@ -43,6 +43,7 @@ import json
 import os
 import queue
 import secrets
+import shutil
 import signal
 import stat
 import subprocess
@@ -655,7 +656,7 @@ def main(argv: list[str] | None = None) -> int:
         p.error(str(exc))
     solutions = find_solutions(args.solutions)
     try:
-        sources = load_sources(solutions)
+        load_sources(solutions)  # here, so that a wrong folder stops everything before a file is written
     except SolutionsError as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 2
@@ -682,7 +683,12 @@ def main(argv: list[str] | None = None) -> int:
                         accepted=accepted, mpl_cache=font_cache() if sandboxed else None)
     show = args.progress if args.progress is not None else (sys.stderr.isatty() and len(subs) > 1)
     bar = ProgressBar(len(subs), enabled=show)
-    results = grade_many(subs, sources_dir=solutions, out=args.out, jobs=args.jobs, settings=settings, progress=bar)
+    try:
+        results = grade_many(subs, sources_dir=solutions, out=args.out, jobs=args.jobs, settings=settings,
+                             progress=bar)
+    finally:
+        if settings.mpl_cache:
+            shutil.rmtree(settings.mpl_cache, ignore_errors=True)
     print(table(results))
     print(f"\nresults: {args.out / 'grades.csv'}, {args.out / 'grades.json'}, {args.out / 'feedback'}/ "
           f"(seed {settings.seed})")

@@ -35,8 +35,8 @@ from .checks import (
     NotImplementedByStudent,
     Points,
     QuestionResult,
-    StudentError,
     StudentCallFailed,
+    StudentError,
     _call_text,
 )
 from .executor import _HEADER, MAX_LOG

@@ -30,8 +30,7 @@ import nbformat
 import pytest
 
 from course.authoring import nbgrader_meta, render
-from course.grader import ProgressBar, find_submissions, merge, read_submission, table
-from course.grader import RefusedInput
+from course.grader import ProgressBar, RefusedInput, find_submissions, merge, read_submission, table
 from course.results import MergeConflict, csv_cell, feedback_names, merge_results, write_results
 
 ROOT = Path(__file__).resolve().parents[1]

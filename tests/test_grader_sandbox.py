@@ -72,7 +72,10 @@ facts["daemon_started"] = any("{MARK}" in open(f"/proc/{{p}}/cmdline").read() fo
 """
 
 
-def _session(tmp: Path, *, sandboxed: bool, uid, limits=Limits(processes=32, memory=2 * 2**30)) -> Session:
+LIMITS = Limits(processes=32, memory=2 * 2**30)
+
+
+def _session(tmp: Path, *, sandboxed: bool, uid, limits=LIMITS) -> Session:
     def open_channel():
         channel = Channel(sandboxed=sandboxed, limits=limits, uid=uid, workdir=tmp)
         channel.start()

@@ -17,6 +17,7 @@ import sys
 from pathlib import Path
 
 import fixture
+
 from course.authoring import render
 
 F, T, C = "fx-frame-answer", "fx-tip-answer", "fx-count-answer"
