@@ -38,6 +38,7 @@ if __name__ == "__main__":
     sys.modules.setdefault("rfc3987_syntax", None)
 
 import argparse
+import errno
 import hashlib
 import json
 import os
@@ -168,7 +169,7 @@ def read_submission(path: Path) -> bytes:
     try:
         fd = os.open(path, os.O_RDONLY | os.O_NOFOLLOW | os.O_NONBLOCK | getattr(os, "O_CLOEXEC", 0))
     except OSError as exc:
-        if exc.errno == 40:  # ELOOP: the last component is a link
+        if exc.errno == errno.ELOOP:  # O_NOFOLLOW: the last component is a link
             raise RefusedInput("it is a symbolic link (never followed: hand in the notebook itself)") from exc
         raise RefusedInput(f"it cannot be read ({exc.strerror})") from exc
     try:

@@ -428,6 +428,8 @@ class RemoteBackend:
             return ForbiddenUse(TAMPERED, reason="flagged", line=exc.detail)
         if exc.kind == "timeout" and exc.detail == "total":
             return StudentCallFailed("was not run: the submission's total time limit was reached", text)
+        if exc.kind == "dead" and exc.detail.startswith(("not run", "the sandbox did not start")):
+            return StudentCallFailed(f"was not run: {exc.detail.removeprefix('not run: ')}", text)
         if exc.kind == "timeout":
             why = f"timed out after {question.time_limit:g} s (an infinite loop?) when called as {text}"
             self._trouble[question.grade_id] = ("timed out", why, "took longer than "
