@@ -28,15 +28,17 @@ _LAZY = {
     # solvers
     "solve": "solvers", "solve_many": "solvers", "IKResult": "solvers", "BatchResult": "solvers",
     "METHODS": "solvers",
-    # picking
-    "perspective": "picking", "ortho": "picking", "look_at": "picking", "project": "picking",
-    "unproject": "picking", "pick_matrix": "picking", "Ray": "picking", "ray_through_pixel": "picking",
-    "intersect_sphere": "picking", "intersect_box": "picking", "intersect_capsule": "picking",
-    "Node": "picking", "pick": "picking", "Hit": "picking", "select": "picking", "HitRecord": "picking",
-    "chain_scene": "picking", "pick_2d": "picking", "drag_in_screen_plane": "picking",
-    "PickStats": "picking", "SelectMode": "picking", "Sphere": "picking", "Box": "picking", "Capsule": "picking",
-    "Segment2D": "picking", "intersect_segment_2d": "picking", "pick_brute_force": "picking",
-    "hit_link": "picking", "ray_from_axes3d": "picking", "pick_2d_on_axes": "picking",
+    # picking: the camera, rays, the scene, 2D picking, selection mode, dragging (all re-exported by course.picking)
+    "perspective": "camera", "ortho": "camera", "look_at": "camera", "project": "camera",
+    "unproject": "camera", "pick_matrix": "camera",
+    "Ray": "rays", "ray_through_pixel": "rays", "ray_from_axes3d": "rays",
+    "intersect_sphere": "rays", "intersect_box": "rays", "intersect_capsule": "rays", "intersect_segment_2d": "rays",
+    "Node": "scene", "pick": "scene", "Hit": "scene", "chain_scene": "scene", "PickStats": "scene",
+    "Sphere": "scene", "Box": "scene", "Capsule": "scene", "Segment2D": "scene", "pick_brute_force": "scene",
+    "hit_link": "scene",
+    "select": "selection", "HitRecord": "selection", "SelectMode": "selection",
+    "pick_2d": "picking2d", "pick_2d_on_axes": "picking2d",
+    "drag_in_screen_plane": "dragging",
     # plotting (matplotlib)
     "draw_chain": "plotting", "draw_target": "plotting", "draw_limits": "plotting",
     "draw_workspace": "plotting", "plot_convergence": "plotting", "animate": "plotting",

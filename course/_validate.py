@@ -65,3 +65,19 @@ def as_q(q, n: int, name: str = "q", *, batch: bool = True) -> np.ndarray:
     if not np.all(np.isfinite(arr)):
         raise ValueError(f"{name} must be finite (no NaN or inf), got {arr.tolist()}")
     return arr
+
+
+def check_finite_result(value, what: str) -> np.ndarray:
+    """Return ``value`` as an array if every entry is finite; otherwise a ValueError saying ``what`` overflowed.
+
+    For results computed from finite inputs that are too large (or too small) for float64.
+
+    >>> check_finite_result([1e308 * 10], "ortho(left=-1e308, right=1e308, ...)")
+    Traceback (most recent call last):
+    ...
+    ValueError: ortho(left=-1e308, right=1e308, ...) overflows float64 (the result has inf or NaN): use smaller values
+    """
+    arr = np.asarray(value)
+    if not np.all(np.isfinite(arr)):
+        raise ValueError(f"{what} overflows float64 (the result has inf or NaN): use smaller values")
+    return arr

@@ -21,6 +21,7 @@ array([[-1., -1.],
 from __future__ import annotations
 
 import math
+import numbers
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -35,14 +36,23 @@ PRISMATIC = "prismatic"
 
 
 def _check_limits(limits, name: str = "limits") -> tuple[float, float]:
+    """``(lo, hi)`` with ``lo <= hi``; ``lo = -inf`` or ``hi = inf`` leaves that side free."""
     if limits is None:
         return (-np.inf, np.inf)
+    pair = tuple(limits) if np.iterable(limits) and not isinstance(limits, str) else ()
+    if len(pair) != 2 or not all(isinstance(v, numbers.Number) or np.ndim(v) == 0 for v in pair):
+        raise ValueError(f"{name} must be a pair (lo, hi) or None, got {limits!r}")
+    if any(np.iscomplexobj(v) for v in pair):
+        raise TypeError(f"{name} must be real numbers (lo, hi), got complex values {limits!r}")
     try:
-        lo, hi = (float(v) for v in limits)
+        lo, hi = (float(v) for v in pair)
     except (TypeError, ValueError) as exc:
         raise ValueError(f"{name} must be a pair (lo, hi) or None, got {limits!r}") from exc
     if np.isnan(lo) or np.isnan(hi):
         raise ValueError(f"{name} must not contain NaN, got {limits!r}")
+    if lo == np.inf or hi == -np.inf:
+        raise ValueError(f"{name} must have lo < inf and hi > -inf (an open side is lo = -inf or hi = inf), "
+                         f"got lo={lo}, hi={hi}")
     if lo > hi:
         raise ValueError(f"{name} must have lo <= hi, got lo={lo} > hi={hi}")
     return (lo, hi)

@@ -21,6 +21,7 @@ from matplotlib import animation as mpl_animation
 from matplotlib.patches import Arc, Ellipse
 
 from ._validate import as_finite, as_q
+from .geometry import box_corners, capsule_frame
 
 __all__ = [
     "draw_chain",
@@ -395,16 +396,10 @@ def primitive_outline(primitive, *, segments: int = 24) -> list:
         e = np.eye(3) * primitive.radius
         return [primitive.center + c * e[i] + s * e[j] for i, j in ((0, 1), (1, 2), (0, 2))]
     if kind == "box":
-        lo, hi = primitive.lo, primitive.hi
-        corners = np.array(np.meshgrid(*zip(lo, hi, strict=True), indexing="ij")).reshape(3, -1).T
-        return [corners[[a, b]] for a in range(8) for b in range(a + 1, 8) if bin(a ^ b).count("1") == 1]
+        return _box_edges(primitive.lo, primitive.hi)
     if kind == "capsule":
         a, b, r = primitive.a, primitive.b, primitive.radius
-        w = b - a
-        w = w / np.linalg.norm(w) if np.linalg.norm(w) > 0 else np.array([0.0, 0.0, 1.0])
-        u = np.cross(w, [1.0, 0.0, 0.0] if abs(w[0]) < 0.9 else [0.0, 1.0, 0.0])
-        u /= np.linalg.norm(u)
-        v = np.cross(w, u)
+        _, u, v = capsule_frame(a, b)
         lines = [np.array([a, b])] + [p + r * (c * u + s * v) for p in (a, b)]
         return lines + [np.array([a, b]) + r * d for d in (u, -u, v, -v)]
     if kind == "segment2d":
@@ -413,9 +408,9 @@ def primitive_outline(primitive, *, segments: int = 24) -> list:
 
 
 def _box_edges(lo, hi):
-    from types import SimpleNamespace
-
-    return primitive_outline(SimpleNamespace(kind="box", lo=np.asarray(lo), hi=np.asarray(hi)))
+    """The 12 edges (2, 3) of a box: pairs of corners whose indices differ by one bit."""
+    corners = box_corners(lo, hi)
+    return [corners[[a, b]] for a in range(8) for b in range(a + 1, 8) if bin(a ^ b).count("1") == 1]
 
 
 def draw_scene(ax, root, *, camera=None, highlight=(), subtree: bool = True, bounds: int | None = None,

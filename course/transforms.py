@@ -68,14 +68,19 @@ def trans2(x, y) -> np.ndarray:
 def unit(v, name: str = "axis") -> np.ndarray:
     """Return ``v`` divided by its length; a zero vector is a ValueError.
 
+    The length is taken after scaling by the largest component, so huge or tiny vectors normalise too.
+
     >>> unit([0, 0, 2])
     array([0., 0., 1.])
+    >>> unit([1e300, 1e300, 0]).round(12).tolist()
+    [0.707106781187, 0.707106781187, 0.0]
     """
     v = as_finite(v, name, shape=(None,))
-    norm = np.linalg.norm(v)
-    if norm < 1e-12:
+    scale = np.abs(v).max(initial=0.0)
+    if scale == 0:
         raise ValueError(f"{name} must be a non-zero vector, got {v.tolist()}")
-    return v / norm
+    v = v / scale
+    return v / np.linalg.norm(v)
 
 
 def skew(v) -> np.ndarray:

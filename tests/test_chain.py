@@ -319,6 +319,29 @@ def test_joint_axis_is_normalised_and_immutable():
         j.length = 2.0
 
 
+def test_huge_and_tiny_axes_normalise_without_overflow():
+    assert Joint.revolute(1.0, axis=[1e300, 1e300, 0]).axis == pytest.approx((2**-0.5, 2**-0.5, 0.0), rel=1e-15)
+    assert Joint.prismatic(axis=[0, 1e-320, 0]).axis == (0.0, 1.0, 0.0)
+    assert Joint.prismatic(axis=[1.7e308, -1.7e308, 1.7e308]).axis == pytest.approx((3**-0.5, -(3**-0.5), 3**-0.5))
+    with pytest.raises(ValueError, match=r"axis must be a non-zero vector, got \[0.0, 0.0, 0.0\]"):
+        Joint.revolute(1.0, axis=[0, 0, 0])
+
+
+@pytest.mark.parametrize("limits", [(np.inf, np.inf), (-np.inf, -np.inf), (np.inf, -np.inf), (2.0, np.inf * -1)])
+def test_limits_with_an_infinite_side_the_wrong_way_are_rejected(limits):
+    # (inf, inf) used to be accepted, then ignored by every solver: an empty range at infinity
+    with pytest.raises(ValueError, match=r"limits must have lo < inf and hi > -inf \(an open side is lo = -inf or "
+                                         r"hi = inf\), got lo="):
+        Joint.revolute(1.0, limits=limits)
+    with pytest.raises(ValueError, match=r"limits\[1\] must have lo < inf and hi > -inf"):
+        planar_chain([1.0, 1.0], limits=[(0, 1), limits])
+
+
+def test_half_open_limits_are_kept():
+    assert Joint.revolute(1.0, limits=(-np.inf, 0.5)).limits == (-np.inf, 0.5)
+    assert Joint.prismatic(limits=(0.0, np.inf)).limits == (0.0, np.inf)
+
+
 # -- description and limits -------------------------------------------------------------------------------
 
 

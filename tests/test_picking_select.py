@@ -1,25 +1,13 @@
-"""The GL_SELECT emulation: name stack, hit records, depths, pick region."""
+"""course.selection, the GL_SELECT emulation: name stack, hit records, depths, pick region."""
 
 import numpy as np
 import pytest
 
+from course.camera import look_at, ortho, perspective, pick_matrix, project
 from course.chain import planar_chain
-from course.picking import (
-    DEPTH_MAX,
-    HitRecord,
-    Node,
-    SelectMode,
-    Sphere,
-    chain_scene,
-    look_at,
-    ortho,
-    perspective,
-    pick,
-    pick_matrix,
-    project,
-    ray_through_pixel,
-    select,
-)
+from course.rays import ray_through_pixel
+from course.scene import Node, Sphere, chain_scene, pick
+from course.selection import DEPTH_MAX, MAX_RESOLUTION, HitRecord, SelectMode, select
 from course.transforms import trans3
 
 VP = (0, 0, 200, 200)
@@ -159,3 +147,23 @@ def test_hit_record_buffer_and_validation():
         SelectMode(np.eye(4), np.eye(4), VP).draw_sphere([0, 0, 0], -1)
     with pytest.raises(TypeError, match="root must be a Node"):
         select("scene", 1, 1, 5, 5, EYE, PERSP, VP)
+
+
+@pytest.mark.parametrize("resolution", [3, -3, 2.5, MAX_RESOLUTION + 1, 10**9, 1e300])
+def test_mesh_resolution_is_checked_before_any_mesh_is_made(resolution):
+    # a huge resolution used to build a mesh of resolution**2 triangles (10**9: out of memory)
+    with pytest.raises(ValueError, match=rf"resolution must be an integer in \[4, {MAX_RESOLUTION}\] "
+                                         r"\(segments around a sphere\), got "):
+        select(Node("n", None, [Sphere([0, 0, 0], 1)]), 100, 100, 5, 5, EYE, PERSP, VP, resolution=resolution)
+
+
+def test_drawing_checks_shapes_and_overflow_with_messages():
+    gl = SelectMode(EYE, PERSP, VP)
+    with pytest.raises(ValueError, match=r"segments must have shape \(N, 2, 3\), got shape \(4,\)"):
+        gl.draw_lines([0, 0, 0, 1])
+    with pytest.raises(ValueError, match=r"triangles must have shape \(N, 3, 3\), got shape \(2, 2\)"):
+        gl.draw_triangles([[0, 0], [1, 1]])
+    with pytest.raises(ValueError, match=r"the clip coordinates of points .* overflows float64"):
+        gl.draw_points([[1e308, 1e308, 1e308]], transform=np.diag([1e150, 1e150, 1e150, 1.0]))
+    gl.draw_points([0, 0, 0, 0, 0, 1])  # a flat list of points is fine, as glVertex3f calls are
+    assert [r.names for r in gl.end()] == [()]
