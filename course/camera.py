@@ -221,6 +221,14 @@ def _matrix(M, name: str) -> np.ndarray:
     return as_finite(M, name, shape=(4, 4))
 
 
+def _points(value, name: str, meaning: str = "") -> np.ndarray:
+    """A point (3,) or a batch (B, 3) of them, as a float array."""
+    P = as_finite(value, name)
+    if P.shape[-1:] != (3,) or P.ndim not in (1, 2):
+        raise ValueError(f"{name} must have shape (3,) or (B, 3){meaning}, got {P.shape}")
+    return P
+
+
 def project(obj, modelview, projection, viewport) -> np.ndarray:
     """``gluProject``: object coordinates -> window coordinates ``(xwin, ywin, zwin)``.
 
@@ -244,9 +252,7 @@ def project(obj, modelview, projection, viewport) -> np.ndarray:
     >>> project([1, 1, 0], np.eye(4), ortho(-2, 2, -2, 2), (0, 0, 100, 100))
     array([75. , 75. ,  0.5])
     """
-    pts = as_finite(obj, "obj")
-    if pts.shape[-1] != 3 or pts.ndim not in (1, 2):
-        raise ValueError(f"obj must have shape (3,) or (B, 3), got {pts.shape}")
+    pts = _points(obj, "obj")
     A = _clip_matrix(modelview, projection)
     vp = check_viewport(viewport)
     with np.errstate(over="ignore", invalid="ignore"):
@@ -319,9 +325,7 @@ def unproject(win, modelview, projection, viewport) -> np.ndarray:
     >>> unproject([75, 75, 0.5], np.eye(4), ortho(-2, 2, -2, 2), (0, 0, 100, 100))
     array([1., 1., 0.])
     """
-    w = as_finite(win, "win")
-    if w.shape[-1] != 3 or w.ndim not in (1, 2):
-        raise ValueError(f"win must have shape (3,) or (B, 3) as (xwin, ywin, zwin), got {w.shape}")
+    w = _points(win, "win", " as (xwin, ywin, zwin)")
     vp = check_viewport(viewport)
     inv = _inverse_of(modelview, projection)
     with np.errstate(over="ignore", invalid="ignore"):

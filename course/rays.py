@@ -229,6 +229,11 @@ def _as_t(t):
     return None if not np.isfinite(t) else t
 
 
+def _first_hit(interval, ray, *solid):
+    """``t`` of the first point of the solid on ``ray`` (None for a miss), from its interval kernel."""
+    return _as_t(_first_t(*interval(*_ray_arrays(ray), *solid)))
+
+
 def intersect_sphere(ray, center, radius):
     """Ray parameter ``t`` of the first point of the ball ``|p - center| <= radius`` on the ray, or None.
 
@@ -239,9 +244,7 @@ def intersect_sphere(ray, center, radius):
     >>> intersect_sphere(Ray([0, 3, 5], [0, 0, -1]), [0, 0, 0], 1) is None
     True
     """
-    o, d = _ray_arrays(ray)
-    c, r = as_point3(center, "center"), as_length(radius, "radius")
-    return _as_t(_first_t(*_sphere_interval(o, d, c, r)))
+    return _first_hit(_sphere_interval, ray, as_point3(center, "center"), as_length(radius, "radius"))
 
 
 def intersect_box(ray, lo, hi):
@@ -250,11 +253,10 @@ def intersect_box(ray, lo, hi):
     >>> intersect_box(Ray([-5, 0.5, 0.5], [1, 0, 0]), [0, 0, 0], [1, 1, 1])
     5.0
     """
-    o, d = _ray_arrays(ray)
     lo, hi = as_point3(lo, "lo"), as_point3(hi, "hi")
     if np.any(lo > hi):
         raise ValueError(f"lo must be <= hi componentwise, got lo={lo.tolist()}, hi={hi.tolist()}")
-    return _as_t(_first_t(*_box_interval(o, d, lo, hi)))
+    return _first_hit(_box_interval, ray, lo, hi)
 
 
 def intersect_capsule(ray, a, b, radius):
@@ -265,10 +267,7 @@ def intersect_capsule(ray, a, b, radius):
     >>> intersect_capsule(Ray([2.4, 0, 5], [0, 0, -1]), [0, 0, 0], [2, 0, 0], 0.5)   # the rounded end
     4.7
     """
-    o, d = _ray_arrays(ray)
-    a, b = as_point3(a, "a"), as_point3(b, "b")
-    r = as_length(radius, "radius")
-    return _as_t(_first_t(*_capsule_interval(o, d, a, b, r)))
+    return _first_hit(_capsule_interval, ray, as_point3(a, "a"), as_point3(b, "b"), as_length(radius, "radius"))
 
 
 def intersect_segment_2d(ray, a, b, tolerance):
@@ -279,7 +278,4 @@ def intersect_segment_2d(ray, a, b, tolerance):
     >>> intersect_segment_2d(Ray([1, 0.05, 1], [0, 0, -1]), [0, 0], [2, 0], 0.1)
     1.0
     """
-    o, d = _ray_arrays(ray)
-    a, b = as_point3(a, "a"), as_point3(b, "b")
-    tol = as_length(tolerance, "tolerance")
-    return _as_t(_first_t(*_segment2d_interval(o, d, a, b, tol)))
+    return _first_hit(_segment2d_interval, ray, as_point3(a, "a"), as_point3(b, "b"), as_length(tolerance, "tolerance"))

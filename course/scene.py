@@ -22,9 +22,9 @@ import numpy as np
 from .geometry import MAX_COORDINATE, as_bounded, as_length, as_point3, box_corners
 from .rays import (
     Ray,  # noqa: F401  (the examples use it)
-    _as_t,
     _box_interval,
     _capsule_interval,
+    _first_hit,
     _first_t,
     _ray_arrays,
     _segment2d_interval,
@@ -57,7 +57,7 @@ class _Primitive:
 
     def intersect(self, ray):
         """``t`` of the first hit of ``ray`` (in this primitive's coordinates), or None."""
-        return _as_t(_first_t(*self._interval(*_ray_arrays(ray))))
+        return _first_hit(self._interval, ray)
 
 
 class Sphere(_Primitive):
