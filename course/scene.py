@@ -398,6 +398,13 @@ class _Flat:
         if not (np.all(np.isfinite(inv)) and np.all(np.isfinite(own[self.has_prims]))):
             raise ValueError("the scene's transforms compose to values too large for float64: scale the scene down")
         self.inv_R, self.inv_p = inv[:, :3, :3].copy(), inv[:, :3, 3].copy()
+        # how much the world -> local maps of the nodes with primitives can stretch a ray (infinity norms):
+        # |inv_R x + inv_p| <= gain |x| + offset and |inv_R x| >= |x| / shrink, for a one-line range check per pick
+        tested = np.flatnonzero(self.has_prims)
+        world_R = np.array([worlds[i][:3, :3] for i in tested]).reshape(-1, 3, 3)
+        self.ray_range = (float(np.abs(self.inv_R[tested]).sum(axis=2).max(initial=0.0)),
+                          float(np.abs(self.inv_p[tested]).max(initial=0.0)),
+                          float(np.abs(world_R).sum(axis=2).max(initial=0.0)))
         self.own, self.sub = own, sub
         self.own_T = (np.ascontiguousarray(own[:, 0].T), np.ascontiguousarray(own[:, 1].T))  # (3, N) rows
         self.sub_T = (np.ascontiguousarray(sub[:, 0].T), np.ascontiguousarray(sub[:, 1].T))
@@ -452,16 +459,23 @@ def _misses(o, inv_d, lo, hi):
     return (t_far < t_near) | (t_far < 0)
 
 
-def _check_local_rays(Ro, D, flat, nodes):
-    """The ray in local coordinates must stay in range, as :class:`Ray` demands of world rays."""
+def _check_ray_in_range(flat, o, d):
+    """The ray in each node's local coordinates must stay in range, as :class:`Ray` demands of world rays.
+
+    A bound on the scene's stretch (:attr:`_Flat.ray_range`) settles it in one line for almost every
+    scene; only when the bound fails are the local rays computed, to name the node that is out of range.
+    """
+    gain, offset, shrink = flat.ray_range
+    o_max, d_max = float(np.abs(o).max()), float(np.abs(d).max())
+    if o_max * gain + offset <= MAX_COORDINATE and d_max * gain <= MAX_COORDINATE and d_max >= shrink / MAX_COORDINATE:
+        return
     with np.errstate(over="ignore", invalid="ignore"):
-        size, length = np.abs(Ro).max(initial=0.0), np.abs(D).max(axis=-1, initial=0.0)
-        if size <= MAX_COORDINATE and np.all(length <= MAX_COORDINATE) and np.all(length >= 1.0 / MAX_COORDINATE):
-            return
-    bad = next(i for i, r, d in zip(nodes, np.reshape(Ro, (-1, 3)), np.reshape(D, (-1, 3)), strict=True)
-               if not 1.0 / MAX_COORDINATE <= np.abs(d).max() <= MAX_COORDINATE or np.abs(r).max() > MAX_COORDINATE)
-    raise ValueError(f"the ray in the coordinates of node {flat.path(bad)} is out of range (coordinates beyond "
-                     f"{MAX_COORDINATE:g} or a direction shorter than {1.0 / MAX_COORDINATE:g}): scale the scene")
+        for i in np.flatnonzero(flat.has_prims):
+            r, v = flat.inv_R[i] @ o + flat.inv_p[i], np.abs(flat.inv_R[i] @ d).max()
+            if not (np.abs(r).max() <= MAX_COORDINATE and 1.0 / MAX_COORDINATE <= v <= MAX_COORDINATE):
+                raise ValueError(f"the ray in the coordinates of node {flat.path(i)} is out of range (coordinates "
+                                 f"beyond {MAX_COORDINATE:g} or a direction shorter than {1.0 / MAX_COORDINATE:g}): "
+                                 "scale the scene")
 
 
 def pick(root, ray, *, use_bounds=True, stats=None):
@@ -497,6 +511,7 @@ def pick(root, ray, *, use_bounds=True, stats=None):
     """
     flat = _flat_of(root)
     o, d = _ray_arrays(ray)
+    _check_ray_in_range(flat, o, d)
     if use_bounds:
         inv_d = _inverse_direction(d)
         missed = np.flatnonzero(_misses(o, inv_d, *flat.sub_T))  # one slab test per subtree box, all at once
@@ -520,7 +535,6 @@ def pick(root, ray, *, use_bounds=True, stats=None):
         ni = node_idx[sel]
         Ro = flat.inv_R[ni] @ o + flat.inv_p[ni]  # the ray in each node's local coordinates
         D = flat.inv_R[ni] @ d
-        _check_local_rays(Ro, D, flat, ni)
         t = _first_t(*_INTERVALS[kind](Ro, D, *(p[sel] for p in params)))
         j = np.lexsort((prim_idx[sel], ni, t))[0]
         if (t[j], ni[j], prim_idx[sel][j]) < best:
@@ -550,6 +564,7 @@ def pick_descend(root, ray, *, use_bounds=True, stats=None):
     """
     flat = _flat_of(root)  # the nodes in drawing order, with their cached world bounding boxes
     o, d = _ray_arrays(ray)
+    _check_ray_in_range(flat, o, d)
     inv_d = _inverse_direction(d)
     best, n_box, n_prim = None, 0, 0
     stack = [(0, o, d)]  # node index, the ray in the node's PARENT coordinates
@@ -564,7 +579,6 @@ def pick_descend(root, ray, *, use_bounds=True, stats=None):
                 continue  # the ray misses the box: skip the whole subtree
         o_loc = node.inverse[:3, :3] @ o_up + node.inverse[:3, 3]  # the ray in local coordinates
         d_loc = node.inverse[:3, :3] @ d_up
-        _check_local_rays(o_loc, d_loc, flat, [i])
         test_primitives = bool(node.primitives)
         if use_bounds and node.primitives and node.children:
             n_box += 1
