@@ -5,7 +5,6 @@ import sys
 
 import numpy as np
 import pytest
-from picking_cameras import random_camera
 
 from course.camera import (
     check_viewport,
@@ -19,6 +18,8 @@ from course.camera import (
     unproject,
     window_from_top_left,
 )
+
+from .picking_cameras import random_camera
 
 # ------------------------------------------------------------------ reference GLU formulas
 # Written out from the GLU / OpenGL man pages, independently of course.camera.

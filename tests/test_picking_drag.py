@@ -2,10 +2,11 @@
 
 import numpy as np
 import pytest
-from picking_cameras import random_camera
 
 from course.camera import look_at, ortho, perspective, project, unproject
 from course.dragging import drag_in_screen_plane
+
+from .picking_cameras import random_camera
 
 
 # ------------------------------------------------------------------------ dragging

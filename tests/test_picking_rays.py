@@ -2,7 +2,6 @@
 
 import numpy as np
 import pytest
-from picking_cameras import random_camera
 
 from course.camera import eye_position, look_at, ortho, perspective, project, unproject
 from course.geometry import MAX_COORDINATE
@@ -15,6 +14,8 @@ from course.rays import (
     ray_through_pixel,
 )
 from course.transforms import rot3, trans3
+
+from .picking_cameras import random_camera
 
 
 # ---------------------------------------------------------------------------- rays
