@@ -673,8 +673,15 @@ class _Tripwire:
             if not callable(obj):
                 continue
             raw = owner.__dict__.get(name, obj) if isinstance(owner, type) else obj
-            self._saved.append((owner, name, raw))
-            setattr(owner, name, self._wrap(path, raw, obj))
+            wrapper = self._wrap(path, raw, obj)
+            places = [(owner, name)]
+            if not isinstance(owner, type):  # a function: also where other modules of the package imported it
+                places += [(module, key) for module in list(sys.modules.values())
+                           if getattr(module, "__name__", "").split(".")[0] == "course" and module is not owner
+                           for key, value in list(vars(module).items()) if value is raw]
+            for where, key in places:
+                self._saved.append((where, key, getattr(where, "__dict__", {}).get(key, raw)))
+                setattr(where, key, wrapper)
         return self
 
     def _wrap(self, path, raw, obj):

@@ -232,3 +232,20 @@ def test_points_show_as_a_self_check_line_and_stay_a_number_for_nbgrader():
 def test_question_options_are_checked():
     with pytest.raises(ValueError, match="expects must be 'function' or 'value'"):
         Question("x", points=1, answer="f", expects="number", namespace={})
+
+
+def test_the_tripwire_sees_calls_between_the_package_modules():
+    from course import camera, picking, rays
+    from course.checks import _Tripwire
+
+    trip = _Tripwire(["course.picking.unproject"])  # a re-export: rays calls it as camera.unproject
+    with trip:
+        rays.ray_through_pixel(1.0, 1.0, np.eye(4), np.eye(4), (0, 0, 2, 2))
+    assert trip.hit == "course.picking.unproject"
+    assert picking.unproject is camera.unproject and not hasattr(camera.unproject, "__wrapped__")  # restored
+    from course import selection
+
+    trip = _Tripwire(["course.camera.pick_matrix"])  # selection imported it by name: its global is wrapped too
+    with trip:
+        selection.pick_matrix(1.0, 1.0, 2.0, 2.0, (0, 0, 4, 4))
+    assert trip.hit == "course.camera.pick_matrix" and selection.pick_matrix is camera.pick_matrix
