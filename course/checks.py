@@ -95,6 +95,8 @@ __all__ = [
     "expect_ranking",
     "diagnose",
     "describe_convergence",
+    "expect_raises",
+    "exception_names",
     "fmt",
     "forbidden_names",
     "private_names",
@@ -130,12 +132,18 @@ class CheckFailed(AssertionError):
 
 
 class StudentError(Exception):
-    """The student's code raised (or timed out): ``description`` says what, ``call`` how it was called."""
+    """The student's code raised (or timed out): ``description`` says what, ``call`` how it was called.
 
-    def __init__(self, description: str, call: str):
+    ``exc_types``: the names of the exception's classes, most derived first (empty when the call
+    did not raise, e.g. it timed out), so that :func:`expect_raises` works across the grader's
+    process boundary.
+    """
+
+    def __init__(self, description: str, call: str, exc_types: Sequence[str] = ()):
         super().__init__(description)
         self.description = description
         self.call = call
+        self.exc_types = tuple(exc_types)
 
 
 class StudentCallFailed(StudentError):
@@ -237,6 +245,39 @@ def expect_shape(value, shape: tuple, what: str) -> np.ndarray:
         hint = ": rows and columns swapped?" if arr.ndim == 2 and arr.shape == shape[::-1] else ""
         fail(f"{what} has shape {arr.shape}, expected shape {shape}{hint}")
     return arr
+
+
+def exception_names(exc: BaseException) -> tuple[str, ...]:
+    """Names of the classes of ``exc``, most derived first (what crosses the grader's boundary).
+
+    >>> exception_names(KeyError("q"))[:3]
+    ('KeyError', 'LookupError', 'Exception')
+    """
+    return tuple(c.__name__ for c in type(exc).__mro__ if c not in (object, BaseException))
+
+
+def expect_raises(exception, func: Callable, *args, what: str = "", **kwargs) -> StudentError:
+    """Call the student's ``func(*args, **kwargs)``; it must raise ``exception`` (a class or its name).
+
+    Use it for "bad input gets a clear error": the check passes when the student's function
+    raises that exception (or a subclass), and says what happened otherwise.
+
+    >>> q = Question("err", points=1, answer="f", namespace={"f": lambda x: 1 / x})
+    >>> _ = q.part(1, "f(0) raises")(lambda f: expect_raises(ValueError, f, 0))
+    >>> print(q.run().parts[0].message)
+    f(0.0) raised ZeroDivisionError: division by zero, expected a ValueError
+    """
+    name = exception if isinstance(exception, str) else exception.__name__
+    try:
+        out = func(*args, **kwargs)
+    except StudentError as exc:
+        if name in exc.exc_types:
+            return exc
+        if not exc.exc_types:
+            raise  # it did not raise at all (timed out, killed the sandbox): reported as such
+        fail(f"{exc.call} raised {exc.description}, expected a {name}")
+    call = what or _call_text(getattr(func, "__name__", "your function"), args, kwargs)
+    fail(f"{call} should raise a {name}, it returned {fmt(out)}")
 
 
 # -- recognising common mistakes ----------------------------------------------------------------
@@ -403,23 +444,30 @@ def expect_choice(value, options: Sequence, correct, what: str, *, why: str = ""
 
 
 def expect_ranking(value, correct: Sequence, what: str) -> list:
-    """``value`` must order the same items as ``correct``; the message names the first misplaced one.
+    """``value`` must order the same items as ``correct``; a wrong order says how many are in place.
+
+    The message never gives the order away: it lists the items sorted, and counts the places.
 
     >>> expect_ranking(["pinv", "dls", "ccd"], ["pinv", "dls", "ccd"], "your ranking")
     ['pinv', 'dls', 'ccd']
     >>> expect_ranking(["dls", "pinv", "ccd"], ["pinv", "dls", "ccd"], "your ranking")
     Traceback (most recent call last):
     ...
-    course.checks.CheckFailed: your ranking puts 'dls' at place 1, it belongs at place 2
+    course.checks.CheckFailed: your ranking is not the right order: 1 of 3 items in their place
+    >>> expect_ranking(["dls", "ccd"], ["pinv", "dls", "ccd"], "your ranking")
+    Traceback (most recent call last):
+    ...
+    course.checks.CheckFailed: your ranking should order exactly 'ccd', 'dls', 'pinv', got ['dls', 'ccd']
     """
-    if isinstance(value, (str, bytes)) or not isinstance(value, (list, tuple)):
-        fail(f"{what} should be a list of {', '.join(repr(c) for c in correct)} in some order, got {fmt(value)}")
+    items = ", ".join(sorted(map(repr, correct)))
+    if not isinstance(value, (list, tuple)):
+        fail(f"{what} should be a list of {items} in some order, got {fmt(value)}")
     value = list(value)
     if sorted(map(repr, value)) != sorted(map(repr, correct)):
-        fail(f"{what} should order exactly {', '.join(repr(c) for c in correct)}, got {fmt(value)}")
-    for k, (got, want) in enumerate(zip(value, correct, strict=True)):
-        if got != want:
-            fail(f"{what} puts {got!r} at place {k + 1}, it belongs at place {list(correct).index(got) + 1}")
+        fail(f"{what} should order exactly {items}, got {fmt(value)}")
+    in_place = sum(got == want for got, want in zip(value, correct, strict=True))
+    if in_place < len(value):
+        fail(f"{what} is not the right order: {in_place} of {len(value)} items in their place")
     return value
 
 
@@ -599,7 +647,8 @@ def forbidden_names(func: Callable, forbid: Iterable[str]) -> list[str]:
         except (ImportError, AttributeError):
             targets[path] = None
     private = private_names()
-    found: set[str] = set()
+    found: set[str] = set()  # the very object was reached
+    by_name: dict[str, int] = {}  # only an attribute of that name was: path -> how many of its parts were seen
     seen: set[int] = set()
 
     def judge(obj) -> None:
@@ -644,16 +693,25 @@ def forbidden_names(func: Callable, forbid: Iterable[str]) -> list[str]:
             if isinstance(obj, (types.FunctionType, functools.partial)) and not _from_course(obj):
                 visit(obj)
         own = {n for n in names if isinstance(globs.get(n), types.FunctionType) and not _from_course(globs.get(n))}
+        context = set(attrs)  # the names reached, with the real names of the modules loaded (np -> numpy)
+        for name in names:
+            module = globs.get(name)
+            if isinstance(module, types.ModuleType):
+                context.update(module.__name__.split("."))
         for path in targets:
-            last = path.rsplit(".", 1)[-1]
-            if last in attrs and last not in own:
-                found.add(path)
+            parts = path.split(".")
+            if parts[-1] in attrs and parts[-1] not in own:
+                by_name[path] = max(by_name.get(path, 0), sum(piece in context for piece in parts[:-1]))
         for name in (attrs | names) - own:
             if name in private and (globs.get(name) is None or _from_course(globs.get(name))):
                 found.add(private[name])
 
     visit(func)
-    return sorted(found)
+    # the objects reached first, in the order of ``forbid``; then mere name matches, the most
+    # plausible first (np.linalg.pinv names numpy.linalg.pinv before course.linalg.pinv)
+    order = {path: k for k, path in enumerate(forbid)}
+    named = sorted(set(by_name) - found, key=lambda p: (-by_name[p], order.get(p, len(order))))
+    return sorted(found, key=lambda p: (order.get(p, len(order)), p)) + named
 
 
 class _Tripwire:
@@ -833,7 +891,7 @@ class LocalBackend:
             except KeyboardInterrupt:
                 raise
             except (Exception, SystemExit) as exc:  # the student's code failed (or called sys.exit)
-                raise StudentError(f"{type(exc).__name__}: {exc}", text) from exc
+                raise StudentError(f"{type(exc).__name__}: {exc}", text, exception_names(exc)) from exc
             if tripwire.hit:
                 raise ForbiddenUse(tripwire.hit)
             return out

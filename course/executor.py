@@ -149,7 +149,7 @@ class Executor:
     def call(self, msg: dict) -> dict:
         import numpy as np
 
-        from .checks import _innermost_function, _Tripwire
+        from .checks import _innermost_function, _Tripwire, exception_names
         from .wire import WireError, decode, encode
 
         func = self.shell.user_ns.get(str(msg["name"]))
@@ -166,7 +166,7 @@ class Executor:
         except BaseException as exc:  # noqa: BLE001 - SystemExit and KeyboardInterrupt are the student's too
             if tripwire.hit:
                 return {"outcome": "tripwire", "path": tripwire.hit}
-            return {"outcome": "raised", "error": _text(exc)}
+            return {"outcome": "raised", "error": _text(exc), "types": list(exception_names(exc))[:20]}
         if tripwire.hit:
             return {"outcome": "tripwire", "path": tripwire.hit}
         mutated = {}

@@ -462,7 +462,9 @@ class RemoteBackend:
         if outcome == "unsendable":
             raise StudentCallFailed(f"returned {str(reply.get('error', ''))[:300]}", text)
         if outcome == "raised":
-            raise StudentError(str(reply.get("error", ""))[:500], text)
+            types = reply.get("types")
+            types = [str(t)[:100] for t in types[:20]] if isinstance(types, list) else []
+            raise StudentError(str(reply.get("error", ""))[:500], text, types)
         raise ForbiddenUse(TAMPERED, reason="flagged", line=f"an unknown outcome {str(outcome)[:40]!r}")
 
 

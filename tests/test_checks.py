@@ -18,6 +18,7 @@ from course.checks import (
     expect_choice,
     expect_close,
     expect_number,
+    expect_raises,
     expect_ranking,
     forbidden_names,
     private_names,
@@ -193,7 +194,7 @@ def test_value_answers_choices_rankings_and_numbers():
     q.part(1, "a number")(lambda v: expect_number(v, 0.5, "your estimate", atol=0.1))
     r = q.run()
     assert r.points == 0 and "should be a number, got 'b'" in r.parts[0].message
-    with pytest.raises(AssertionError, match="puts 'b' at place 1, it belongs at place 2"):
+    with pytest.raises(AssertionError, match="0 of 2 items in their place"):
         expect_ranking(["b", "a"], ["a", "b"], "your ranking")
     with pytest.raises(AssertionError, match="should order exactly"):
         expect_ranking(["a", "c"], ["a", "b"], "your ranking")
@@ -249,3 +250,33 @@ def test_the_tripwire_sees_calls_between_the_package_modules():
     with trip:
         selection.pick_matrix(1.0, 1.0, 2.0, 2.0, (0, 0, 4, 4))
     assert trip.hit == "course.camera.pick_matrix" and selection.pick_matrix is camera.pick_matrix
+
+
+def test_the_forbidden_path_named_is_the_one_the_answer_used():
+    def uses_numpy(A):
+        return np.linalg.pinv(A)
+
+    forbid = ["course.linalg.pinv", "course.pinv", "numpy.linalg.pinv"]
+    assert forbidden_names(uses_numpy, forbid)[0] == "numpy.linalg.pinv"
+    from course import linalg
+
+    def uses_course(A):
+        return linalg.pinv(A)
+
+    assert forbidden_names(uses_course, forbid)[0] == "course.linalg.pinv"
+    r = Question("pinv", points=1, answer="f", forbid=forbid, namespace={"f": uses_numpy}).run()
+    assert "uses numpy.linalg.pinv" in r.message
+
+
+def test_expect_raises_across_any_backend():
+    def careful(x):
+        if x < 0:
+            raise ValueError("x must be >= 0")
+        return x
+
+    q = Question("raises", points=2, answer="f", namespace={"f": careful})
+    q.part(1, "rejects negatives")(lambda f: expect_raises(ValueError, f, -1.0))
+    q.part(1, "accepts 0")(lambda f: expect_raises("ValueError", f, 0.0))
+    r = q.run()
+    assert [p.passed for p in r.parts] == [True, False]
+    assert r.parts[1].message == "f(0.0) should raise a ValueError, it returned 0.0"
