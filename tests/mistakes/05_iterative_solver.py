@@ -1,0 +1,49 @@
+"""Plausible wrong answers for solutions/05-iterative-solver.ipynb (see README.md)."""
+
+NOTEBOOK = "05-iterative-solver"
+
+MISTAKES = [
+    # Question 1: clamp_step
+    {"name": "clamp-in-place", "cell": "clamp-answer", "question": "clamp",
+     "old": "    L = np.array(L, dtype=float)\n    biggest = np.max(np.abs(L)) if L.size else 0.0\n"
+            "    if biggest > max_step:\n        L = L * (max_step / biggest)",
+     "new": "    L = np.asarray(L, dtype=float)\n    biggest = np.max(np.abs(L)) if L.size else 0.0\n"
+            "    if biggest > max_step:\n        L *= max_step / biggest",
+     "symptom": "changed its argument"},
+    {"name": "clamp-max-not-abs", "cell": "clamp-answer", "question": "clamp",
+     "old": "biggest = np.max(np.abs(L))", "new": "biggest = np.max(L)",
+     "symptom": "not by its largest absolute entry"},
+    {"name": "clamp-clip-each-joint", "cell": "clamp-answer", "question": "clamp",
+     "old": "    if biggest > max_step:\n        L = L * (max_step / biggest)\n    return L",
+     "new": "    return np.clip(L, -max_step, max_step)",
+     "symptom": "clipped on its own"},
+    {"name": "clamp-degrees", "cell": "clamp-answer", "question": "clamp",
+     "old": "    if biggest > max_step:\n        L = L * (max_step / biggest)",
+     "new": "    if biggest > np.deg2rad(max_step):\n        L = L * (np.deg2rad(max_step) / biggest)",
+     "symptom": "already in radians"},
+    # Question 2: solve_ik
+    {"name": "loop-sign-of-E", "cell": "ik-loop-answer", "question": "ik-loop",
+     "old": "np.linalg.pinv(J, rcond=rcond) @ E", "new": "np.linalg.pinv(J, rcond=rcond) @ -E",
+     "symptom": "check the sign of E"},
+    {"name": "loop-E-not-updated", "cell": "ik-loop-answer", "question": "ik-loop",
+     "old": "        E = target - chain.end_point(q)\n", "new": "",
+     "symptom": "updated at every step"},
+    {"name": "loop-J-not-recomputed", "cell": "ik-loop-answer", "question": "ik-loop",
+     "old": "    for _ in range(max_iter):\n        if errors[-1] < tol:\n            break\n        J = chain.jacobian(q)\n",
+     "new": "    J = chain.jacobian(q)\n    for _ in range(max_iter):\n        if errors[-1] < tol:\n            break\n",
+     "symptom": "is J recomputed"},
+    {"name": "loop-no-swing-test", "cell": "ik-loop-answer", "question": "ik-loop",
+     "old": "if previous is not None and L @ previous", "new": "if False and L @ previous",
+     "symptom": "the arm swings"},
+    # Question 3: chosen_cap_deg
+    {"name": "cap-in-radians", "cell": "cap-choice-answer", "question": "cap-choice",
+     "old": "chosen_cap_deg = max(passes)", "new": "chosen_cap_deg = np.deg2rad(max(passes))",
+     "symptom": "in radians"},
+    {"name": "cap-summed-travel", "cell": "cap-choice-answer", "question": "cap-choice",
+     "old": "np.all(travels[cap] <= 1.1 * travels[2])", "new": "travels[cap].sum() <= 1.1 * travels[2].sum()",
+     "symptom": "the rule is per problem"},
+    {"name": "cap-fewest-iterations", "cell": "cap-choice-answer", "question": "cap-choice",
+     "old": "chosen_cap_deg = max(passes)",
+     "new": "chosen_cap_deg = min(caps_deg, key=lambda c: sum(len(r['errors']) for r in runs[c]))",
+     "symptom": "fewest iterations"},
+]
