@@ -46,8 +46,8 @@ MISTAKES = [
 ''', "new": "",
      "symptom": "the nearest keeps q1 where it is"},
     {"name": "always-the-first-elbow", "cell": "three-link-answer", "question": "three-link",
-     "old": "return min(admissible, key=lambda c: np.linalg.norm(wrap_angle(c - np.asarray(q_current))))",
-     "new": "return admissible[0]",
+     "old": "min(admissible, key=lambda c: np.linalg.norm(wrap_angle(c - np.asarray(q_current))), default=None)",
+     "new": "admissible[0] if admissible else None",
      "symptom": "is admissible and only"},
     # Question 3: reachable orientations
     {"name": "outer-circle-only", "cell": "phi-width-answer", "question": "phi-width",
