@@ -26,8 +26,8 @@ __all__ = ["INDEX", "markdown_links", "notebook_links", "title", "chapters", "ex
 INDEX = Path("notebooks") / "index.ipynb"
 NUMBERED = "[0-9][0-9]-*.ipynb"
 
-# [text](target) or [text](target "title"), not images; and <a href="target"> in inline HTML
-_MD_LINK = re.compile(r"(?<!!)\[[^\]]*\]\(\s*<?([^)\s>]+)>?(?:\s+\"[^\"]*\")?\s*\)")
+# [text](target), [text](<target with spaces>), [text](target "title"), not images; <a href="target"> in HTML
+_MD_LINK = re.compile(r"(?<!!)\[[^\]]*\]\(\s*(?:<([^>]+)>|([^)\s]+))(?:\s+\"[^\"]*\")?\s*\)")
 _HREF = re.compile(r"""<a\s[^>]*href=["']([^"']+)["']""", re.IGNORECASE)
 _EXTERNAL = re.compile(r"^[a-z][a-z0-9+.-]*:", re.IGNORECASE)  # http:, https:, mailto:, file:, ...
 
@@ -51,7 +51,8 @@ def markdown_links(nb_path) -> list[str]:
     for cell in _cells(nb_path):
         if cell.get("cell_type") == "markdown":
             text = _source(cell)
-            spans = [(m.start(), m.group(1)) for rx in (_MD_LINK, _HREF) for m in rx.finditer(text)]
+            found_here = [m for rx in (_MD_LINK, _HREF) for m in rx.finditer(text)]
+            spans = [(m.start(), next(g for g in m.groups() if g)) for m in found_here]
             found.extend(target for _, target in sorted(spans))
     return found
 
