@@ -4,6 +4,7 @@ Usage::
 
     python -m course.authoring            # regenerate exercises/ from solutions/
     python -m course.authoring --check    # exit 1 if exercises/ is out of date
+    python -m course.authoring release DIR   # the student release (course.release)
 
 The solution notebooks use nbgrader's markers and cell metadata, so the same files work
 with nbgrader on a JupyterHub. In each generated exercise:
@@ -273,6 +274,11 @@ def generate(solutions: Path = ROOT / "solutions", exercises: Path = ROOT / "exe
 
 def main(argv: list[str] | None = None) -> int:
     """Command line entry point; returns the exit status."""
+    argv = sys.argv[1:] if argv is None else list(argv)
+    if argv[:1] == ["release"]:
+        from .release import main as release_main
+
+        return release_main(argv[1:])
     parser = argparse.ArgumentParser(prog="python -m course.authoring",
                                      description="Generate exercises/ (student notebooks) from solutions/.")
     parser.add_argument("--check", action="store_true", help="exit 1 if exercises/ is out of date; write nothing")
