@@ -1,13 +1,21 @@
-"""Render the whole course as HTML a student can read without running anything.
+"""Render the whole course as HTML a student can read without running anything, offline.
 
 Usage: ``python tools/build_html.py [--out _build/html] [--jobs 2] [NOTEBOOK ...]``
+(needs ``pip install -e ".[html]"``; ``make html`` runs it).
 
 Every chapter notebook (``notebooks/*.ipynb``, the course map ``index.ipynb`` included) is
 executed top to bottom in a fresh kernel with nbclient and exported with nbconvert's HTML
 exporter into ``OUT/NAME.html``; the course map becomes ``OUT/index.html``. The student
 versions of the exercises (``exercises/*.ipynb``) are rendered as they are, without running
 them (their answers are blank), into ``OUT/exercises/``. Links between notebooks are
-rewritten to the HTML pages.
+rewritten to the HTML pages, and every page gets a bar with the previous and next page in
+the map's order and a link back to the map.
+
+Nothing is fetched from the network when a page is read: MathJax comes from the
+``jupyter-server-mathjax`` package and is copied to ``OUT/mathjax/``, figures are embedded
+in the pages, the widget and require.js scripts are left out (the pages hold no live
+widget), and an animation's icon font is replaced by plain glyphs. An interactive output
+(a playground, sliders) shows its static fallback with a note on how to run it live.
 
 Execution works on an in-memory copy: nothing is ever written into ``notebooks/`` (the
 output folder may not lie inside it), and a notebook that raises makes the build fail
@@ -20,17 +28,69 @@ from __future__ import annotations
 import argparse
 import asyncio
 import html
+import os
 import re
+import shutil
 import sys
 import time
 from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass
 from pathlib import Path
 
+from course import coursemap
+
 ROOT = Path(__file__).resolve().parents[1]
 NOTEBOOKS = ROOT / "notebooks"
 EXERCISES = ROOT / "exercises"
 DEFAULT_OUT = ROOT / "_build" / "html"
+
+MATHJAX_DIR = "mathjax"  # inside the output folder
+MATHJAX_SCRIPT = "MathJax.js?config=TeX-AMS-MML_HTMLorMML-full,Safe"
+LIVE_NOTE = ("This output is interactive in JupyterLab; here it is a still picture. To use it live, run the course "
+             "(<code>pip install -e \".[lab]\" &amp;&amp; python -m course.lab</code>, see the README) and run "
+             "this notebook's cells.")
+
+# The page template: nbconvert's "lab" page, with MathJax from the copy beside the pages (HTML-CSS output with
+# the STIX web fonts, the only ones the package ships), no require.js, and the previous/next bar.
+TEMPLATE = r"""{%- extends 'index.html.j2' -%}
+{%- block html_head_js_requirejs -%}{%- endblock html_head_js_requirejs -%}
+{%- block html_head_js_mathjax -%}
+<script type="text/x-mathjax-config">
+MathJax.Hub.Config({
+  tex2jax: {inlineMath: [["$", "$"], ["\\(", "\\)"]], displayMath: [["$$", "$$"], ["\\[", "\\]"]],
+            processEscapes: true, processEnvironments: true},
+  TeX: {equationNumbers: {autoNumber: "AMS", useLabelIds: true}},
+  "HTML-CSS": {availableFonts: [], preferredFont: null, webFont: "STIX-Web", imageFont: null},
+  displayAlign: "center", messageStyle: "none", showMathMenu: false
+});
+</script>
+<script src="{{ resources.mathjax_url }}"></script>
+{%- endblock html_head_js_mathjax -%}
+{%- block html_head_css -%}
+<style>
+.course-nav {display: flex; gap: 1.5em; justify-content: space-between; padding: 0.6em 1em; margin: 0.5em 0;
+  border: 1px solid #ddd; border-radius: 4px; background: #f7f7f7; font-family: sans-serif; font-size: 0.95em}
+.course-nav a {text-decoration: none} .course-nav-map {text-align: center} .course-nav-next {text-align: right}
+.course-live-note {border-left: 4px solid #f0ad4e; background: #fcf8e3; padding: 0.4em 0.8em; font-family: sans-serif}
+</style>
+{%- endblock html_head_css -%}
+{%- block body_header -%}{{ super() }}
+{{ resources.course_nav }}
+{%- endblock body_header -%}
+{% block body_footer %}
+{{ resources.course_nav }}
+{{ super() }}
+{% endblock body_footer %}
+"""
+
+# matplotlib's animation controls take their icons from a font on a CDN: plain glyphs instead, offline
+_ICON_FONT = re.compile(r'<link[^>]*href="https?://[^"]*font-awesome[^"]*"[^>]*>')
+_ICON_GLYPHS = ("<style>.fa{font-style:normal;display:inline-block;min-width:1em}"  # glyphs common fonts have
+                ".fa-minus:before{content:'\\2212'}.fa-plus:before{content:'+'}"
+                ".fa-fast-backward:before{content:'|\\25C0'}.fa-fast-forward:before{content:'\\25B6|'}"
+                ".fa-step-backward:before{content:'\\25C1'}.fa-step-forward:before{content:'\\25B7'}"
+                ".fa-play:before{content:'\\25B6'}.fa-pause:before{content:'||'}"
+                ".fa-flip-horizontal{transform:scaleX(-1)}</style>")
 
 # href="../exercises/05-x.ipynb#frag" -> exercises/05-x.html#frag; href="05-x.ipynb" -> 05-x.html
 _LINK = re.compile(r'href="(?P<dir>(?:\.\./)?(?:notebooks/|exercises/)?)(?P<name>[\w.-]+)\.ipynb(?P<frag>#[^"]*)?"')
@@ -42,6 +102,8 @@ class Page:
     target: Path  # the HTML page, inside the output folder
     execute: bool
     seconds: float = 0.0
+    nav: str = ""  # the previous / map / next bar
+    mathjax_url: str = f"{MATHJAX_DIR}/{MATHJAX_SCRIPT}"
 
 
 def _is_inside(path: Path, folder: Path) -> bool:
@@ -86,7 +148,8 @@ def flatten_widgets(nb) -> None:
     models. A widget view whose ``Output`` widgets captured outputs (the figure an ``interact``
     drew) is replaced by those outputs; then the widget state is dropped, so that the exporter
     shows every other view's static fallback (an ipympl figure's image, a playground's image)
-    instead of an empty placeholder that needs JavaScript from the network.
+    instead of an empty placeholder that needs JavaScript from the network. Each interactive
+    view but a plain ipympl figure is followed by a note on how to run it live.
 
     >>> import nbformat
     >>> view = {"output_type": "display_data", "metadata": {},
@@ -97,8 +160,10 @@ def flatten_widgets(nb) -> None:
     ...     "box": {"model_name": "VBoxModel", "state": {"children": ["IPY_MODEL_out"]}},
     ...     "out": {"model_name": "OutputModel", "state": {"outputs": [drawn]}}}}}
     >>> flatten_widgets(nb)
-    >>> [o.get("text") for o in nb.cells[0].outputs], "widgets" in nb.metadata
+    >>> [o.get("text") for o in nb.cells[0].outputs[:1]], "widgets" in nb.metadata
     (['drawn'], False)
+    >>> "python -m course.lab" in nb.cells[0].outputs[1].data["text/plain"]
+    True
     """
     import nbformat
 
@@ -124,12 +189,18 @@ def flatten_widgets(nb) -> None:
             inner = captured(view["model_id"], set()) if view.get("model_id") else []
             # a view with captured outputs is replaced by them (its own fallback is a repr like "interactive(...)")
             outputs.extend([nbformat.from_dict(o) for o in inner] if inner else [out])
+            model = state.get(view.get("model_id"), {}).get("model_name")
+            if view and model != "MPLCanvasModel":  # a playground or sliders, not a plain ipympl figure
+                outputs.append(nbformat.v4.new_output(
+                    "display_data", data={"text/html": f'<div class="course-live-note">{LIVE_NOTE}</div>',
+                                          "text/plain": LIVE_NOTE}))
         cell.outputs = outputs
     nb.metadata.pop("widgets", None)
 
 
 def _render(page: Page, timeout: int) -> Page:
     """Execute (if asked) and export one notebook; runs in a worker process."""
+    import jinja2
     import nbformat
     from nbclient import NotebookClient
     from nbconvert import HTMLExporter
@@ -142,21 +213,81 @@ def _render(page: Page, timeout: int) -> Page:
         asyncio.run(client.async_execute())  # a fresh event loop per notebook: no task left over between them
     seconds = time.perf_counter() - start
     flatten_widgets(nb)
-    body, _ = HTMLExporter(template_name="lab").from_notebook_node(nb)
-    body = rewrite_links(body, from_exercises=page.source.parent.name == "exercises")
+    exporter = HTMLExporter(template_name="lab", template_file="course.html.j2",
+                            extra_loaders=[jinja2.DictLoader({"course.html.j2": TEMPLATE})],
+                            mathjax_url=page.mathjax_url)
+    resources = {"course_nav": page.nav, "metadata": {"name": coursemap.title(page.source)}}
+    body, _ = exporter.from_notebook_node(nb, resources=resources)
+    body = offline_outputs(rewrite_links(body, from_exercises=page.source.parent.name == "exercises"))
     page.target.parent.mkdir(parents=True, exist_ok=True)
     page.target.write_text(body, encoding="utf-8")
-    return Page(page.source, page.target, page.execute, seconds)
+    return Page(page.source, page.target, page.execute, seconds, page.nav, page.mathjax_url)
+
+
+def offline_outputs(page: str) -> str:
+    """Replace what outputs would fetch from the network (an animation's icon font) by local equivalents.
+
+    >>> offline_outputs('<link href="https://cdn.example/font-awesome/4.4.0/css/font-awesome.min.css" rel="x"/>')[:7]
+    '<style>'
+    """
+    return _ICON_FONT.sub(lambda _: _ICON_GLYPHS, page)
 
 
 def plan(out: Path, notebooks: list[Path] | None = None, *, exercises: bool = True) -> list[Page]:
-    """The pages to build: chapters executed, exercises rendered as they are."""
+    """The pages to build (chapters executed, exercises rendered as they are), each with its navigation bar."""
     chosen = sorted(NOTEBOOKS.glob("*.ipynb")) if notebooks is None else [Path(p).resolve() for p in notebooks]
-    pages = [Page(nb, out / f"{nb.stem}.html", execute=True) for nb in chosen]
+    sources = [(nb, out / f"{nb.stem}.html", True) for nb in chosen]
     if exercises:
-        pages += [Page(nb, out / "exercises" / f"{nb.stem}.html", execute=False)
-                  for nb in sorted(EXERCISES.glob("*.ipynb"))]
+        sources += [(nb, out / "exercises" / f"{nb.stem}.html", False) for nb in sorted(EXERCISES.glob("*.ipynb"))]
+    targets = {src.resolve(): target for src, target, _ in sources}
+    map_source = NOTEBOOKS / "index.ipynb"
+    order = [p for p in coursemap.reading_order(ROOT) if p in targets] if map_source.exists() else []
+    if map_source.resolve() in targets:
+        order.insert(0, map_source.resolve())
+    pages = []
+    for src, target, execute in sources:
+        up = "../" if target.parent != out else ""
+        pages.append(Page(src, target, execute, nav=navigation(src.resolve(), order, targets, target.parent),
+                          mathjax_url=f"{up}{MATHJAX_DIR}/{MATHJAX_SCRIPT}"))
     return pages
+
+
+def navigation(source: Path, order: list[Path], targets: dict[Path, Path], here: Path) -> str:
+    """The bar on a page: the previous and next pages in the map's order, and the map itself.
+
+    A page the map does not link gets only the link to the map.
+    """
+    def link(path: Path, text: str, cls: str) -> str:
+        href = Path(os.path.relpath(targets[path], here)).as_posix()
+        return f'<a class="{cls}" href="{html.escape(href)}">{text}</a>'
+
+    index = NOTEBOOKS.resolve() / "index.ipynb"
+    parts = ['<span class="course-nav-prev"></span>', '<span class="course-nav-map"></span>',
+             '<span class="course-nav-next"></span>']
+    if source in order:
+        i = order.index(source)
+        if i > 0:
+            parts[0] = link(order[i - 1], f"&larr; {html.escape(coursemap.title(order[i - 1]))}", "course-nav-prev")
+        if i + 1 < len(order):
+            parts[2] = link(order[i + 1], f"{html.escape(coursemap.title(order[i + 1]))} &rarr;", "course-nav-next")
+    if index in targets and source != index:
+        parts[1] = link(index, "Course map", "course-nav-map")
+    return f'<nav class="course-nav">{"".join(parts)}</nav>'
+
+
+def install_mathjax(out: Path) -> Path:
+    """Copy MathJax from the jupyter-server-mathjax package into ``out/mathjax``; ``RuntimeError`` if missing."""
+    try:
+        import jupyter_server_mathjax
+    except ImportError:
+        raise RuntimeError("MathJax for the offline pages comes from the jupyter-server-mathjax package: "
+                           'pip install -e ".[html]"') from None
+    source = Path(jupyter_server_mathjax.__file__).parent / "static"
+    if not (source / "MathJax.js").is_file():
+        raise RuntimeError(f"jupyter-server-mathjax at {source} has no MathJax.js")
+    target = out / MATHJAX_DIR
+    shutil.copytree(source, target, dirs_exist_ok=True)
+    return target
 
 
 def _fallback_index(pages: list[Page]) -> str:
@@ -177,6 +308,7 @@ def build(out: Path = DEFAULT_OUT, notebooks: list[Path] | None = None, *, jobs:
     if _is_inside(out, NOTEBOOKS):
         raise ValueError(f"out must not lie inside {NOTEBOOKS} (the build never writes there), got {out}")
     out.mkdir(parents=True, exist_ok=True)
+    install_mathjax(out)
     pages = plan(out, notebooks, exercises=exercises)
     built, failures = [], []
     start = time.perf_counter()

@@ -252,8 +252,12 @@ def _python_for_everyone() -> str | None:
     for candidate in (sys.executable, "/usr/bin/python3"):
         if prefix is None or not os.access(candidate, os.X_OK):
             continue
-        probe = subprocess.run([*prefix, candidate, "-c", "import sys, venv, ensurepip; assert sys.version_info >= (3, 10)"],
-                               capture_output=True, cwd="/", env={"PATH": os.environ.get("PATH", ""), "HOME": "/"})
+        # as the course command does: start, then exec the same interpreter again (a second exec is what fails
+        # for an interpreter under a folder the user cannot enter, such as /root)
+        check = ("import os, sys, venv, ensurepip; assert sys.version_info >= (3, 10); "
+                 "os.execv(sys.executable, [sys.executable, '-c', 'import encodings'])")
+        probe = subprocess.run([*prefix, candidate, "-c", check], capture_output=True, cwd="/",
+                               env={"PATH": os.environ.get("PATH", ""), "HOME": "/"})
         if probe.returncode == 0:
             return candidate
     return None
