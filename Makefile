@@ -1,13 +1,13 @@
 # Shortcuts; every target names real paths of this project.
 PY ?= python3
 
-.PHONY: install lab test lint format exercises html bench clean
+.PHONY: install lab test lint format exercises html release bench clean
 
 install:
 	$(PY) -m pip install -e ".[test]"
 
 lab:
-	$(PY) -m pip install -e ".[lab]" && $(PY) -m jupyter lab notebooks/
+	$(PY) -m pip install -e ".[lab]" && $(PY) -m course.lab
 
 test:
 	$(PY) -m pytest
@@ -23,6 +23,11 @@ exercises:
 
 html:
 	$(PY) tools/build_html.py --out _build/html
+
+# The student release (no solutions, no hidden tests) into a new folder; RELEASE=DIR to choose it.
+RELEASE ?= _build/release
+release:
+	$(PY) -m course.authoring release $(RELEASE)
 
 bench:
 	for f in benchmarks/bench_*.py; do echo "== $$f"; $(PY) $$f || exit 1; done
