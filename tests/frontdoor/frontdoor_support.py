@@ -1,7 +1,9 @@
 """Helpers of the front-door tests: a Jupyter environment of its own, a copy of the course, driving JupyterLab.
 
-The browser and its skip-or-fail rule come from ``tests/browser/conftest.py`` (loaded from
-that file rather than written twice); the lab is :func:`course.lab.start_lab`.
+The browser, its command line and its skip-or-fail rule come from ``tests/browser/conftest.py``
+(loaded from that file rather than written twice); the lab is :func:`course.lab.start_lab`.
+Chromium is driven from a thread of its own (:class:`BrowserThread`): Playwright's sync API
+allows one instance per thread, and the session of tests/browser holds the main thread's.
 """
 
 from __future__ import annotations
@@ -11,7 +13,10 @@ import json
 import os
 import re
 import shutil
+from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
+
+from course import coursemap
 
 HERE = Path(__file__).resolve().parent
 REPO = HERE.parents[1]
@@ -23,6 +28,60 @@ _spec.loader.exec_module(browser_fixtures)
 free_port = browser_fixtures._free_port
 unavailable = browser_fixtures._unavailable  # skip, or fail under COURSE_REQUIRE_BROWSER=1
 required = browser_fixtures._required
+find_chromium = browser_fixtures.find_chromium
+CHROMIUM_ARGS = browser_fixtures.CHROMIUM_ARGS
+
+
+class BrowserThread:
+    """A Chromium context owned by one worker thread; :meth:`run` calls a function there with a fresh page.
+
+    A function that raises leaves a screenshot of its page in ``artifacts`` (the exception
+    is then raised in the caller's thread).
+    """
+
+    def __init__(self, chromium: str, profile: Path, artifacts: Path):
+        self.artifacts = artifacts
+        self._pool = ThreadPoolExecutor(max_workers=1, thread_name_prefix="frontdoor-chromium")
+        self._pool.submit(self._start, chromium, profile).result()
+
+    def _start(self, chromium: str, profile: Path) -> None:
+        from playwright.sync_api import sync_playwright
+
+        self._playwright = sync_playwright().start()
+        try:
+            self._context = self._playwright.chromium.launch_persistent_context(
+                str(profile), executable_path=chromium, headless=True, args=CHROMIUM_ARGS,
+                viewport={"width": 1400, "height": 1000}, device_scale_factor=1)
+        except Exception:
+            self._playwright.stop()
+            raise
+
+    def run(self, name: str, fn, *args):
+        """``fn(page, *args)`` in the browser's thread; its result, or its exception with a screenshot kept."""
+        return self._pool.submit(self._call, name, fn, args).result()
+
+    def _call(self, name, fn, args):
+        page = self._context.new_page()
+        try:
+            return fn(page, *args)
+        except BaseException:
+            shot = self.artifacts / f"{re.sub(r'[^A-Za-z0-9_.-]+', '_', name)}.png"
+            try:
+                page.screenshot(path=str(shot), full_page=True)
+                print(f"\nscreenshot of the failure: {shot}")
+            except Exception as exc:  # the page may be gone; the failure itself is what matters
+                print(f"\ncould not save a screenshot: {exc}")
+            raise
+        finally:
+            page.close()
+
+    def close(self) -> None:
+        def stop():
+            self._context.close()
+            self._playwright.stop()
+
+        self._pool.submit(stop).result()
+        self._pool.shutdown()
 
 
 def jupyter_env(tmp: Path, *, pythonpath: str | None = None, home: Path | None = None) -> dict:
@@ -94,3 +153,44 @@ def linked_paths(panel) -> list[str]:
         if m and m.group(1) not in found:
             found.append(m.group(1))
     return found
+
+
+def click_through(page, server, root: Path) -> list[str]:
+    """From ``/``: the map, a chapter, the next chapter, back to the map, an exercise, and its chapter.
+
+    Checks on the way that the map links every chapter and exercise and that JupyterLab
+    serves each; returns the paths opened, in order. Used by the launcher's browser test and
+    the release's normal-user test, so both check the same walk.
+    """
+    rel = lambda p: p.relative_to(root.resolve()).as_posix()  # noqa: E731
+    chapters = [rel(p) for p in coursemap.chapters(root)]
+    exercises = [rel(p) for p in coursemap.exercises(root)]
+    assert len(chapters) >= 2 and exercises, f"the course at {root} has no chapters or exercises to click"
+    exercise = exercises[0]
+    chapter = exercise.replace("exercises/", "notebooks/")
+    after = chapters[chapters.index(chapter) + 1]
+    opened = []
+
+    page.goto(f"{server.url}/?token={server.token}")  # what `python -m course.lab` opens
+    panel = wait_for_document(page, "notebooks/index.ipynb")
+    opened.append(open_document_path(page))
+    listed = linked_paths(panel)
+    missing = sorted(set(chapters + exercises) - set(listed))
+    assert not missing, f"the map in JupyterLab does not link {missing}"
+    for path in listed:  # every link leads to a file the server has (a 404 here is a dead link)
+        r = page.request.get(f"{server.url}/api/contents/{path}?content=0&token={server.token}")
+        assert r.status == 200, f"the map links {path}, which JupyterLab answers with {r.status}"
+
+    for target in (chapter, after):  # the map to a chapter, then the chapter to the next one
+        click_link_to(page, panel, target)
+        panel = wait_for_document(page, target)
+        opened.append(open_document_path(page))
+    page.locator(".lm-DockPanel-tabBar .lm-TabBar-tab", has_text="index.ipynb").click()
+    panel = wait_for_document(page, "notebooks/index.ipynb")
+    click_link_to(page, panel, exercise)  # the map to an exercise, then the exercise to its chapter
+    panel = wait_for_document(page, exercise)
+    opened.append(open_document_path(page))
+    click_link_to(page, panel, chapter)
+    wait_for_document(page, chapter)
+    opened.append(open_document_path(page))
+    return opened

@@ -40,67 +40,79 @@ def offline_site(tmp_path_factory, chromium_path):
     return out
 
 
-@pytest.fixture
-def offline_page(browser_context):
-    """A page whose every non-file request is aborted; ``page.blocked`` lists what was asked for."""
-    blocked = []
+def _offline(page):
+    """Abort every request that is not for a local file; ``page.blocked`` lists what was asked for."""
+    page.blocked = []
 
     def cut(route):
         if route.request.url.startswith("file:"):
             route.continue_()
         else:
-            blocked.append(route.request.url)
+            page.blocked.append(route.request.url)
             route.abort()
 
-    browser_context.route("**/*", cut)
-    pg = browser_context.new_page()
-    pg.blocked = blocked
-    try:
-        yield pg
-    finally:
-        pg.close()
-        browser_context.unroute("**/*", cut)
+    page.route("**/*", cut)
+    return page
 
 
-def test_the_network_is_really_cut(offline_site, offline_page):
-    offline_page.goto((offline_site / "index.html").as_uri())
-    outcome = offline_page.evaluate("() => fetch('https://cdnjs.cloudflare.com/ajax/libs/mathjax/2.7.7/MathJax.js')"
-                                    ".then(() => 'fetched', () => 'refused')")
-    assert outcome == "refused" and any("cdnjs" in url for url in offline_page.blocked)
+def _fetch_from_a_cdn(page, site):
+    _offline(page).goto((site / "index.html").as_uri())
+    outcome = page.evaluate("() => fetch('https://cdnjs.cloudflare.com/ajax/libs/mathjax/2.7.7/MathJax.js')"
+                            ".then(() => 'fetched', () => 'refused')")
+    return outcome, page.blocked
+
+
+def test_the_network_is_really_cut(offline_site, browser, request):
+    outcome, blocked = browser.run(request.node.name, _fetch_from_a_cdn, offline_site)
+    assert outcome == "refused" and any("cdnjs" in url for url in blocked)
+
+
+def _read_offline(page, page_path, shot):
+    """Open a page with the network cut; what a test needs to know about its formulas, fonts and images."""
+    _offline(page).goto(page_path.as_uri())
+    page.wait_for_function(MATHJAX_IDLE, timeout=60_000)
+    page.screenshot(path=str(shot), full_page=False)
+    return {
+        "typeset": page.locator(".jp-RenderedMarkdown .MathJax, .jp-RenderedMarkdown .MathJax_Display").count(),
+        "errors": page.locator(".MathJax_Error, merror").count(),
+        "raw_tex": page.evaluate(r"""() => Array.from(document.querySelectorAll('.jp-RenderedMarkdown'))
+            .flatMap(e => e.innerText.match(/\$[^$\n]{1,60}\$|\\\(|\\\[/g) || [])"""),
+        "fonts": page.evaluate("() => Array.from(document.fonts).filter(f => f.status === 'loaded').map(f => f.family)"),
+        "images": page.evaluate("() => Array.from(document.images).map(i => [i.complete, i.naturalWidth])"),
+        "blocked": page.blocked,
+    }
 
 
 @pytest.mark.parametrize("name", PAGES)
-def test_a_page_typesets_its_formulas_and_loads_its_figures_offline(offline_site, offline_page, artifacts_dir, name):
-    page_path = offline_site / name
-    offline_page.goto(page_path.as_uri())
-    offline_page.wait_for_function(MATHJAX_IDLE, timeout=60_000)
+def test_a_page_typesets_its_formulas_and_loads_its_figures_offline(offline_site, browser, artifacts_dir, request,
+                                                                    name):
     shot = artifacts_dir / f"html-offline-{name.replace('/', '-')}.png"
-    offline_page.screenshot(path=str(shot), full_page=False)
+    seen = browser.run(request.node.name, _read_offline, offline_site / name, shot)
     print(f"\nscreenshot: {shot}")
-
-    typeset = offline_page.locator(".jp-RenderedMarkdown .MathJax, .jp-RenderedMarkdown .MathJax_Display").count()
-    assert typeset >= 5, f"{name}: only {typeset} formulas typeset"
-    assert offline_page.locator(".MathJax_Error, merror").count() == 0, f"{name}: MathJax reported errors"
-    raw_tex = offline_page.evaluate(r"""() => Array.from(document.querySelectorAll('.jp-RenderedMarkdown'))
-        .flatMap(e => e.innerText.match(/\$[^$\n]{1,60}\$|\\\(|\\\[/g) || [])""")
-    assert raw_tex == [], f"{name}: TeX left untypeset: {raw_tex[:5]}"
-    fonts = offline_page.evaluate("() => Array.from(document.fonts).filter(f => f.status === 'loaded')"
-                                  ".map(f => f.family)")
-    assert any(family.startswith("STIX") for family in fonts), f"{name}: MathJax's web fonts did not load: {fonts}"
-
-    images = offline_page.evaluate("() => Array.from(document.images).map(i => [i.complete, i.naturalWidth])")
+    assert shot.is_file()
+    assert seen["typeset"] >= 5, f"{name}: only {seen['typeset']} formulas typeset"
+    assert seen["errors"] == 0, f"{name}: MathJax reported errors"
+    assert seen["raw_tex"] == [], f"{name}: TeX left untypeset: {seen['raw_tex'][:5]}"
+    assert any(f.startswith("STIX") for f in seen["fonts"]), f"{name}: MathJax's web fonts did not load: {seen['fonts']}"
+    images = seen["images"]
     if not name.startswith("exercises/"):  # exercises are rendered as they are, without outputs
         assert len(images) >= 2, f"{name}: {len(images)} images"
     assert all(done and width > 0 for done, width in images), f"{name}: images not loaded: {images}"
-    assert offline_page.blocked == [], f"{name} asked the network for {offline_page.blocked}"
+    assert seen["blocked"] == [], f"{name} asked the network for {seen['blocked']}"
 
 
-def test_the_bar_leads_to_the_next_page_in_the_map(offline_site, offline_page):
-    offline_page.goto((offline_site / "05-iterative-solver.html").as_uri())
-    bar = offline_page.locator("nav.course-nav").first
+def _follow_next(page, site):
+    _offline(page).goto((site / "05-iterative-solver.html").as_uri())
+    link = page.locator("nav.course-nav").first.locator("a.course-nav-next")
+    text = link.inner_text()
+    link.click()
+    page.wait_for_load_state()
+    return text, page.url, page.locator("h1").first.inner_text()
+
+
+def test_the_bar_leads_to_the_next_page_in_the_map(offline_site, browser, request):
+    text, url, h1 = browser.run(request.node.name, _follow_next, offline_site)
     next_title = coursemap.title(REPO / "exercises" / "05-iterative-solver.ipynb")
-    assert next_title in bar.locator("a.course-nav-next").inner_text()
-    bar.locator("a.course-nav-next").click()
-    offline_page.wait_for_load_state()
-    assert offline_page.url.endswith("/exercises/05-iterative-solver.html")
-    assert offline_page.locator("h1").first.inner_text().startswith(next_title.split(":")[0])
+    assert next_title in text
+    assert url.endswith("/exercises/05-iterative-solver.html")
+    assert h1.startswith(next_title.split(":")[0])

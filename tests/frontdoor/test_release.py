@@ -23,7 +23,7 @@ from pathlib import Path
 
 import nbformat
 import pytest
-from frontdoor_support import REPO, free_port, jupyter_env, required, unavailable
+from frontdoor_support import REPO, click_through, free_port, jupyter_env, required, unavailable
 
 from course import authoring, coursemap
 from course import release as rel
@@ -382,8 +382,8 @@ def test_the_release_course_command_serves_the_map_as_a_normal_user(student_lab)
 
 @pytest.mark.slow
 @pytest.mark.browser
-def test_a_normal_user_clicks_from_the_map_to_an_exercise(student_lab, page, click_through):
-    opened = click_through(page, student_lab, student_lab.root)
+def test_a_normal_user_clicks_from_the_map_to_an_exercise(student_lab, browser, request):
+    opened = browser.run(request.node.name, click_through, student_lab, student_lab.root)
     assert opened[0] == "notebooks/index.ipynb" and any(p.startswith("exercises/") for p in opened)
 
 
