@@ -56,7 +56,8 @@ MAX_STR = 1_000_000
 _SAFE_INT = 2**53
 _NUMERIC_KINDS = "biufc"
 #: Modules of the package whose public classes cross as data (the geometry and the results).
-PACKAGE_MODULES = ("chain", "analytic", "linalg", "solvers", "picking", "camera", "transforms")
+PACKAGE_MODULES = ("chain", "analytic", "linalg", "solvers", "camera", "transforms", "geometry", "rays", "scene",
+                   "picking2d", "selection", "dragging")
 
 
 class WireError(ValueError):

@@ -88,7 +88,7 @@ def test_package_objects_are_rebuilt_with_their_constructors():
     ({"t": "object", "type": "course.grader.Settings", "fields": {}}, "not a class of the package"),
     ({"t": "object", "type": "os.system", "fields": {}}, "not a class of the package"),
     ({"t": "object", "type": "course.chain._Private", "fields": {}}, "not a class of the package"),
-    ({"t": "object", "type": "course.picking.Ray", "fields": {"origin": [0, 0, 0]}}, "needs exactly the fields"),
+    ({"t": "object", "type": "course.rays.Ray", "fields": {"origin": [0, 0, 0]}}, "needs exactly the fields"),
     ({"t": "callback", "id": 0}, "a function cannot cross in this direction"),
     ({"t": "tuple"}, "malformed"),
     ({"t": "pickle", "v": "gASVAAAA"}, "unknown kind"),
@@ -138,3 +138,16 @@ def test_functions_of_the_check_cross_as_callbacks_only_one_way():
     proxy.crosses_the_boundary = True
     with pytest.raises(WireError, match="proxy"):
         encode([proxy], callbacks=[])
+
+
+def test_every_public_class_of_the_geometry_and_results_can_cross():
+    """A module split (picking -> rays, scene, ...) must not silently stop its classes at the boundary."""
+    import course
+    from course import wire
+
+    skip = {"widgets", "canvas", "picking_playground", "controllers", "views", "display", "snapshot", "plotting"}
+    for name in course.__all__:
+        obj = getattr(course, name)
+        module = getattr(obj, "__module__", "")
+        if isinstance(obj, type) and module.split(".")[-1] not in skip:
+            assert module.removeprefix("course.") in wire.PACKAGE_MODULES, f"{name} lives in {module}"
