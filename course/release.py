@@ -54,14 +54,19 @@ INSTRUCTOR_TESTS = {
     "test_lint.py": "lints the course's own sources; a student's answers are not held to its rules",
     "test_html.py": "builds the HTML course with tools/, which is not handed out",
 }
-TEST_SUPPORT = ("nbval_sanitize.cfg",)  # files in tests/ that shipped tests need
+TEST_SUPPORT = ("nbval_sanitize.cfg", "__init__.py")  # files in tests/ that shipped tests need
+_RELATIVE_IMPORT = re.compile(r"^from \.(\w+) import", re.MULTILINE)  # a helper module of tests/ a test uses
 _READS_SOLUTIONS = re.compile(r"""/\s*["']solutions["']|["']solutions/|\bgrading_zoo\b""")  # a path, not the word
 MARKERS = {authoring.BEGIN_SOLUTION, authoring.END_SOLUTION, authoring.BEGIN_HIDDEN, authoring.END_HIDDEN}
 
 _WORD = re.compile(r"[A-Za-z_]\w*|\d+")
-# set-up lines that carry no answer: a loop over a range, a seeded generator, an argument converted
+# set-up lines that carry no answer: a loop over a range, a seeded generator, an argument converted,
+# one call of a public function on plain names (``frames = chain.frames(q)``), a random input drawn
+# (hidden tests' inputs are not secret: they are drawn afresh at each official grading)
 _SCAFFOLD = re.compile(r"^(?:for \w+ in range\(.*\):|\w+ = np\.random\.default_rng\(\d*\)"
-                       r"|(\w+) = np\.asarray\(\1(?:, dtype=float)?\))$")
+                       r"|(\w+) = np\.asarray\(\1(?:, dtype=float)?\)"
+                       r"|\w+ = [a-z]\w*(?:\.[a-z]\w*)*\((?:\w+(?:, \w+)*)?\)"
+                       r"|[\w, ]+ = rng\.\w+\([^;]*\))$")
 MIN_CHARS = 14
 
 IGNORE = shutil.ignore_patterns("__pycache__", "*.pyc", ".ipynb_checkpoints", ".pytest_cache", "*.egg-info")
@@ -328,7 +333,9 @@ def build_release(dest, root=ROOT, *, log=print) -> Release:
         if outcome.problems:
             raise ReleaseError("solutions/ has problems:\n" + "\n".join(outcome.problems))
         (stage / "tests").mkdir()
-        for path in [*tests, *(root / "tests" / name for name in TEST_SUPPORT)]:
+        helpers = sorted({m for path in tests for m in _RELATIVE_IMPORT.findall(path.read_text(encoding="utf-8"))})
+        support = [root / "tests" / name for name in TEST_SUPPORT] + [root / "tests" / f"{m}.py" for m in helpers]
+        for path in [*tests, *(p for p in support if p.exists())]:
             shutil.copy2(path, stage / "tests" / path.name)
         shutil.copy2(root / "conftest.py", stage / "conftest.py")
         (stage / "pyproject.toml").write_text(student_pyproject(root), encoding="utf-8")

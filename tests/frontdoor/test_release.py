@@ -80,7 +80,10 @@ def test_the_map_of_the_release_links_every_chapter_and_exercise(release):
 def test_the_student_tests_leave_out_what_needs_the_answers(release):
     shipped = {p.name for p in (release.path / "tests").glob("test_*.py")}
     assert shipped, "no test module shipped"
-    assert {"test_authoring.py", "test_grading.py"} <= set(release.left_out)
+    assert {"test_authoring.py", "test_exercises.py", "test_grader.py"} <= set(release.left_out)
+    for name in shipped:  # the helper modules a shipped test imports are shipped with it
+        for helper in rel._RELATIVE_IMPORT.findall((release.path / "tests" / name).read_text()):
+            assert (release.path / "tests" / f"{helper}.py").exists(), f"{name} needs tests/{helper}.py"
     assert not shipped & set(release.left_out)
     for name in shipped:
         assert not rel._READS_SOLUTIONS.search((release.path / "tests" / name).read_text()), name
