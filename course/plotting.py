@@ -300,7 +300,8 @@ def update_chain(artists, chain, q, *, on_limit=None, joint_color: str = JOINT_C
     pts = P[:npts]
     if chain.dim == 3:
         links.set_data_3d(P[:, 0], P[:, 1], P[:, 2])
-        joints._offsets3d = (pts[:, 0], pts[:, 1], pts[:, 2])  # how mplot3d scatters are moved
+        joints.set_offsets(pts[:, :2])  # a 3D scatter moves by its xy offsets, then its z
+        joints.set_3d_properties(pts[:, 2], "z")
     else:
         links.set_data(P[:, 0], P[:, 1])
         joints.set_offsets(pts)
@@ -327,7 +328,8 @@ def update_target(artist, target):
     elif hasattr(artist, "set_data"):
         artist.set_data([t[0]], [t[1]])
     elif t.size == 3:
-        artist._offsets3d = ([t[0]], [t[1]], [t[2]])
+        artist.set_offsets([t[:2]])
+        artist.set_3d_properties([t[2]], "z")
     else:
         artist.set_offsets([t[:2]])
     return artist
