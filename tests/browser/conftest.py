@@ -16,13 +16,8 @@ from __future__ import annotations
 import json
 import os
 import shutil
-import signal
 import socket
-import subprocess
-import sys
 import tempfile
-import time
-import urllib.request
 from pathlib import Path
 
 import pytest
@@ -84,10 +79,11 @@ def _free_port() -> int:
 
 
 class Lab:
-    """A running JupyterLab: ``url`` (with no trailing slash), ``token``, ``root`` (the served copy)."""
+    """A running JupyterLab (a :class:`course.lab.LabServer`): ``url`` (no trailing slash), ``token``, ``root``."""
 
-    def __init__(self, url, token, root, log, proc):
-        self.url, self.token, self.root, self.log, self.proc = url, token, root, log, proc
+    def __init__(self, server):
+        self.server = server
+        self.url, self.token, self.root, self.log, self.proc = server.url, server.token, server.root, server.log, server.proc
 
     def notebook_url(self, name: str) -> str:
         """The notebook alone in a fresh workspace of its own (no tabs restored from another test)."""
@@ -95,22 +91,7 @@ class Lab:
         return f"{self.url}/lab/workspaces/{workspace}/tree/{name}?reset&token={self.token}"
 
     def log_tail(self, n: int = 40) -> str:
-        try:
-            return "\n".join(self.log.read_text(errors="replace").splitlines()[-n:])
-        except OSError:
-            return ""
-
-
-def _stop(proc: subprocess.Popen, timeout: float = 20.0) -> None:
-    """SIGTERM the lab we started (it shuts its kernels down); SIGKILL that PID only if it hangs."""
-    if proc.poll() is not None:
-        return
-    proc.send_signal(signal.SIGTERM)
-    try:
-        proc.wait(timeout=timeout)
-    except subprocess.TimeoutExpired:
-        proc.kill()
-        proc.wait(timeout=5)
+        return self.server.log_tail(n)
 
 
 @pytest.fixture(scope="session")
@@ -135,35 +116,17 @@ def lab(chromium_path):
         json.dumps({"disabledExtensions": {"@jupyterlab/apputils-extension:announcements": True}}))
     env["PYTHONPATH"] = os.pathsep.join(p for p in (str(REPO), env.get("PYTHONPATH", "")) if p)
     env.pop("MPLBACKEND", None)  # the notebook picks its backend (%matplotlib widget)
-    port = _free_port()
-    token = os.urandom(16).hex()
-    log = tmp / "lab.log"
-    cmd = [sys.executable, "-m", "jupyter", "lab", "--no-browser", "--ip=127.0.0.1", f"--port={port}",
-           f"--IdentityProvider.token={token}", f"--ServerApp.root_dir={root}", "--ServerApp.port_retries=0",
-           "--LabApp.news_url=None", "--LabApp.check_for_updates_class=jupyterlab.NeverCheckForUpdate"]
-    if hasattr(os, "geteuid") and os.geteuid() == 0:
-        cmd.append("--allow-root")
-    with open(log, "wb") as out:
-        proc = subprocess.Popen(cmd, cwd=root, env=env, stdout=out, stderr=subprocess.STDOUT)
-    url = f"http://127.0.0.1:{port}"
-    lab = Lab(url, token, root, log, proc)
+    from course.lab import start_lab  # the course command's own launcher (--allow-root only as root)
+
     try:
-        deadline = time.monotonic() + 60
-        while True:
-            if proc.poll() is not None:
-                pytest.fail(f"JupyterLab exited with code {proc.returncode}:\n{lab.log_tail()}", pytrace=False)
-            try:
-                with urllib.request.urlopen(f"{url}/api/status?token={token}", timeout=2) as r:
-                    if r.status == 200:
-                        break
-            except OSError:
-                pass
-            if time.monotonic() > deadline:
-                pytest.fail(f"JupyterLab did not answer on {url} within 60 s:\n{lab.log_tail()}", pytrace=False)
-            time.sleep(0.25)
-        yield lab
+        server = start_lab(root, port=_free_port(), token=os.urandom(16).hex(), env=env, log=tmp / "lab.log")
+    except RuntimeError as exc:
+        shutil.rmtree(tmp, ignore_errors=True)
+        pytest.fail(str(exc), pytrace=False)
+    try:
+        yield Lab(server)
     finally:
-        _stop(proc)
+        server.stop()
         shutil.rmtree(tmp, ignore_errors=True)
 
 
