@@ -721,6 +721,7 @@ class _Tripwire:
         self.forbid = list(forbid)
         self.hit: str | None = None
         self._saved: list[tuple[object, str, object]] = []
+        self._wrappers: set[int] = set()
 
     def __enter__(self):
         for path in self.forbid:
@@ -728,10 +729,11 @@ class _Tripwire:
                 owner, name, obj = _resolve(path)
             except (ImportError, AttributeError):
                 continue
-            if not callable(obj):
-                continue
+            if not callable(obj) or id(obj) in self._wrappers:
+                continue  # an alias of a path wrapped above keeps that path's name
             raw = owner.__dict__.get(name, obj) if isinstance(owner, type) else obj
             wrapper = self._wrap(path, raw, obj)
+            self._wrappers.add(id(wrapper))
             places = [(owner, name)]
             if not isinstance(owner, type):  # a function: also where other modules of the package imported it
                 places += [(module, key) for module in list(sys.modules.values())

@@ -7,6 +7,7 @@ and reports what it saw; the assertions are about that report and about the host
 from __future__ import annotations
 
 import socket
+import sys
 import tempfile
 import time
 from pathlib import Path
@@ -141,8 +142,10 @@ def test_only_the_environment_and_the_package_are_visible(probed):
     assert facts["solutions"] is False and facts["package_dir"] == ["course"]
     assert not any(facts["visible"].values()), facts["visible"]
     assert facts["siblings"] == [ROOT.name]  # other checkouts beside this one are not there
-    assert set(facts["root"]) <= {"usr", "bin", "lib", "lib64", "sbin", "etc", "proc", "dev", "tmp", "root", "work",
-                                  "home", "var", "opt"}
+    # the system's directories, and the top directory of the checkout and of Python, wherever CI cloned them
+    allowed = {"usr", "bin", "lib", "lib64", "sbin", "etc", "proc", "dev", "tmp", "root", "home", "var", "opt",
+               ROOT.parts[1], Path(sys.prefix).resolve().parts[1]}
+    assert set(facts["root"]) <= allowed, set(facts["root"]) - allowed
 
 
 def test_read_only_outside_tmp_with_a_file_size_limit(probed):

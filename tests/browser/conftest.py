@@ -13,69 +13,25 @@
 
 from __future__ import annotations
 
-import json
 import os
 import shutil
-import socket
 import tempfile
 from pathlib import Path
 
 import pytest
 
+from ..browser_support import (  # noqa: F401 (fixtures are used by name)
+    CHROMIUM_ARGS,
+    artifacts_dir,
+    chromium_path,
+    find_chromium,
+    free_port,
+    jupyter_env,
+    unavailable,
+)
+
 HERE = Path(__file__).resolve().parent
 REPO = HERE.parents[1]
-CHROMIUM_CANDIDATES = ("chromium", "chromium-browser", "google-chrome", "google-chrome-stable")
-CHROMIUM_ARGS = [
-    "--headless", "--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run",
-    "--disable-background-networking", "--disable-component-update", "--disable-sync",
-    "--disable-dev-shm-usage", "--force-device-scale-factor=1",
-]
-
-
-def _required() -> bool:
-    return os.environ.get("COURSE_REQUIRE_BROWSER", "") not in ("", "0")
-
-
-def _unavailable(reason: str):
-    """Skip on a student's machine; fail where the browser tests are required (CI)."""
-    if _required():
-        pytest.fail(f"COURSE_REQUIRE_BROWSER=1 but {reason}", pytrace=False)
-    pytest.skip(reason)
-
-
-def find_chromium() -> str | None:
-    """Path of a Chromium to drive: ``COURSE_CHROMIUM``, else /usr/bin/chromium or one on PATH."""
-    env = os.environ.get("COURSE_CHROMIUM")
-    if env:
-        return env if os.access(env, os.X_OK) else None
-    if os.access("/usr/bin/chromium", os.X_OK):
-        return "/usr/bin/chromium"
-    for name in CHROMIUM_CANDIDATES:
-        path = shutil.which(name)
-        if path:
-            return path
-    return None
-
-
-@pytest.fixture(scope="session")
-def chromium_path():
-    path = find_chromium()
-    if path is None:
-        _unavailable("no Chromium found (install Debian's: apt-get install chromium; or set COURSE_CHROMIUM)")
-    return path
-
-
-@pytest.fixture(scope="session")
-def artifacts_dir(tmp_path_factory) -> Path:
-    path = Path(os.environ.get("COURSE_ARTIFACTS") or tmp_path_factory.getbasetemp() / "browser-artifacts")
-    path.mkdir(parents=True, exist_ok=True)
-    return path
-
-
-def _free_port() -> int:
-    with socket.socket(socket.AF_INET, socket.SOCK_STREAM) as s:
-        s.bind(("127.0.0.1", 0))
-        return s.getsockname()[1]
 
 
 class Lab:
@@ -100,26 +56,17 @@ def lab(chromium_path):
     try:
         import jupyterlab  # noqa: F401
     except ImportError:
-        _unavailable("jupyterlab is not installed (pip install -e '.[test]')")
+        unavailable("jupyterlab is not installed (pip install -e '.[test]')")
     tmp = Path(tempfile.mkdtemp(prefix="course-lab-"))
     root = tmp / "root"
     root.mkdir()
     for nb in HERE.glob("*.ipynb"):
         shutil.copy(nb, root / nb.name)
-    env = dict(os.environ)
-    for var, sub in (("JUPYTER_CONFIG_DIR", "config"), ("JUPYTER_RUNTIME_DIR", "runtime"),
-                     ("IPYTHONDIR", "ipython"), ("MPLCONFIGDIR", "mpl")):
-        (tmp / sub).mkdir()
-        env[var] = str(tmp / sub)
-    (tmp / "config" / "labconfig").mkdir()
-    (tmp / "config" / "labconfig" / "page_config.json").write_text(
-        json.dumps({"disabledExtensions": {"@jupyterlab/apputils-extension:announcements": True}}))
-    env["PYTHONPATH"] = os.pathsep.join(p for p in (str(REPO), env.get("PYTHONPATH", "")) if p)
-    env.pop("MPLBACKEND", None)  # the notebook picks its backend (%matplotlib widget)
+    env = jupyter_env(tmp, pythonpath=os.pathsep.join(p for p in (str(REPO), os.environ.get("PYTHONPATH")) if p))
     from course.lab import start_lab  # the course command's own launcher (--allow-root only as root)
 
     try:
-        server = start_lab(root, port=_free_port(), token=os.urandom(16).hex(), env=env, log=tmp / "lab.log")
+        server = start_lab(root, port=free_port(), token=os.urandom(16).hex(), env=env, log=tmp / "lab.log")
     except RuntimeError as exc:
         shutil.rmtree(tmp, ignore_errors=True)
         pytest.fail(str(exc), pytrace=False)
@@ -136,7 +83,7 @@ def browser_context(chromium_path, tmp_path_factory):
     try:
         from playwright.sync_api import sync_playwright
     except ImportError:
-        _unavailable("the playwright Python package is not installed (pip install -e '.[test]')")
+        unavailable("the playwright Python package is not installed (pip install -e '.[test]')")
     profile = tmp_path_factory.mktemp("chromium-profile")
     with sync_playwright() as p:
         try:
@@ -144,7 +91,7 @@ def browser_context(chromium_path, tmp_path_factory):
                 str(profile), executable_path=chromium_path, headless=True, args=CHROMIUM_ARGS,
                 viewport={"width": 1400, "height": 1000}, device_scale_factor=1)
         except Exception as exc:  # a broken browser install is "no browser" for the skip logic
-            _unavailable(f"Chromium at {chromium_path} did not start: {exc}")
+            unavailable(f"Chromium at {chromium_path} did not start: {exc}")
         try:
             yield context
         finally:

@@ -14,12 +14,11 @@ from __future__ import annotations
 import os
 
 import pytest
-from frontdoor_support import REPO, BrowserThread, browser_fixtures, copy_course, free_port, jupyter_env, unavailable
 
 from course.lab import start_lab
 
-artifacts_dir = browser_fixtures.artifacts_dir  # a folder, COURSE_ARTIFACTS or under pytest's temp dir
-chromium_path = browser_fixtures.chromium_path  # /usr/bin/chromium or COURSE_CHROMIUM, else skip (fail under CI)
+from ..browser_support import artifacts_dir, chromium_path  # noqa: F401 (fixtures, used by name)
+from .frontdoor_support import REPO, BrowserThread, copy_course, free_port, jupyter_env, unavailable
 
 
 @pytest.fixture(scope="session")

@@ -1,16 +1,13 @@
 """Helpers of the front-door tests: a Jupyter environment of its own, a copy of the course, driving JupyterLab.
 
-The browser, its command line and its skip-or-fail rule come from ``tests/browser/conftest.py``
-(loaded from that file rather than written twice); the lab is :func:`course.lab.start_lab`.
+The browser, its command line, its skip-or-fail rule and the Jupyter env come from
+``tests/browser_support.py``; the lab is :func:`course.lab.start_lab`.
 Chromium is driven from a thread of its own (:class:`BrowserThread`): Playwright's sync API
 allows one instance per thread, and the session of tests/browser holds the main thread's.
 """
 
 from __future__ import annotations
 
-import importlib.util
-import json
-import os
 import re
 import shutil
 from concurrent.futures import ThreadPoolExecutor
@@ -18,18 +15,10 @@ from pathlib import Path
 
 from course import coursemap
 
+from ..browser_support import CHROMIUM_ARGS, find_chromium, free_port, jupyter_env, required, unavailable  # noqa: F401
+
 HERE = Path(__file__).resolve().parent
 REPO = HERE.parents[1]
-
-_spec = importlib.util.spec_from_file_location("_course_browser_fixtures", REPO / "tests" / "browser" / "conftest.py")
-browser_fixtures = importlib.util.module_from_spec(_spec)
-_spec.loader.exec_module(browser_fixtures)
-
-free_port = browser_fixtures._free_port
-unavailable = browser_fixtures._unavailable  # skip, or fail under COURSE_REQUIRE_BROWSER=1
-required = browser_fixtures._required
-find_chromium = browser_fixtures.find_chromium
-CHROMIUM_ARGS = browser_fixtures.CHROMIUM_ARGS
 
 
 class BrowserThread:
@@ -82,29 +71,6 @@ class BrowserThread:
 
         self._pool.submit(stop).result()
         self._pool.shutdown()
-
-
-def jupyter_env(tmp: Path, *, pythonpath: str | None = None, home: Path | None = None) -> dict:
-    """An environment whose Jupyter, IPython and matplotlib dirs are fresh folders under ``tmp``.
-
-    The "Jupyter news" toast is disabled (it can cover what a test clicks). ``pythonpath``
-    replaces PYTHONPATH (None removes it), ``home`` sets HOME.
-    """
-    env = dict(os.environ)
-    for var, sub in (("JUPYTER_CONFIG_DIR", "config"), ("JUPYTER_RUNTIME_DIR", "runtime"),
-                     ("JUPYTER_DATA_DIR", "data"), ("IPYTHONDIR", "ipython"), ("MPLCONFIGDIR", "mpl")):
-        (tmp / sub).mkdir(parents=True, exist_ok=True)
-        env[var] = str(tmp / sub)
-    (tmp / "config" / "labconfig").mkdir(exist_ok=True)
-    (tmp / "config" / "labconfig" / "page_config.json").write_text(
-        json.dumps({"disabledExtensions": {"@jupyterlab/apputils-extension:announcements": True}}))
-    env.pop("MPLBACKEND", None)
-    env.pop("PYTHONPATH", None)
-    if pythonpath is not None:
-        env["PYTHONPATH"] = pythonpath
-    if home is not None:
-        env["HOME"] = str(home)
-    return env
 
 
 def copy_course(source: Path, dest: Path) -> Path:

@@ -13,9 +13,10 @@ import importlib.util
 import sys
 
 import pytest
-from frontdoor_support import REPO
 
 from course import coursemap
+
+from .frontdoor_support import REPO
 
 pytestmark = pytest.mark.browser
 

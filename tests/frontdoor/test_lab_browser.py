@@ -6,9 +6,10 @@ case runs the student release's own command, in test_release.py).
 """
 
 import pytest
-from frontdoor_support import click_through
 
 from course import coursemap
+
+from .frontdoor_support import click_through
 
 pytestmark = pytest.mark.browser
 

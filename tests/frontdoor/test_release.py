@@ -23,10 +23,11 @@ from pathlib import Path
 
 import nbformat
 import pytest
-from frontdoor_support import REPO, click_through, free_port, jupyter_env, required, unavailable
 
 from course import authoring, coursemap
 from course import release as rel
+
+from .frontdoor_support import REPO, click_through, free_port, jupyter_env, required, unavailable
 
 SOLUTIONS = sorted((REPO / "solutions").glob("*.ipynb"))
 NOBODY = 65534
