@@ -1,8 +1,31 @@
-"""Input checks shared by the package: convert once, fail with a message that names the argument."""
+"""Input checks shared by the package: convert once, fail with a message that names the argument.
+
+Numbers are real: complex values (whose imaginary part a float conversion would silently
+drop) and text are a ``TypeError``, whatever the function.
+"""
 
 from __future__ import annotations
 
 import numpy as np
+
+#: dtype kinds accepted as real numbers: bool, signed and unsigned integers, floats, and
+#: objects (converted one by one; a complex or non-numeric object then fails)
+_REAL_KINDS = "biufO"
+
+
+def _real_array(value, name: str, dtype=float) -> np.ndarray:
+    """``value`` as a new array of ``dtype``; a TypeError naming ``name`` for anything that is not real numbers."""
+    try:
+        raw = np.asarray(value)
+    except (TypeError, ValueError) as exc:
+        raise TypeError(f"{name} must be an array of real numbers, got {value!r}") from exc
+    if raw.dtype.kind not in _REAL_KINDS:
+        what = "complex values" if raw.dtype.kind == "c" else f"values of dtype {raw.dtype}"
+        raise TypeError(f"{name} must be real numbers, got {what}: {value!r}")
+    try:
+        return np.array(raw, dtype=dtype)
+    except (TypeError, ValueError) as exc:
+        raise TypeError(f"{name} must be an array of real numbers, got {value!r}") from exc
 
 
 def as_finite(value, name: str, *, shape: tuple | None = None, dtype=float) -> np.ndarray:
@@ -12,11 +35,12 @@ def as_finite(value, name: str, *, shape: tuple | None = None, dtype=float) -> n
 
     >>> as_finite([1, 2], "target", shape=(2,))
     array([1., 2.])
+    >>> as_finite([1 + 2j, 0], "target")
+    Traceback (most recent call last):
+    ...
+    TypeError: target must be real numbers, got complex values: [(1+2j), 0]
     """
-    try:
-        arr = np.array(value, dtype=dtype)
-    except (TypeError, ValueError) as exc:
-        raise TypeError(f"{name} must be an array of numbers, got {value!r}") from exc
+    arr = _real_array(value, name, dtype)
     if shape is not None:
         if arr.ndim != len(shape) or any(
             want is not None and got != want for got, want in zip(arr.shape, shape, strict=False)
@@ -35,6 +59,10 @@ def as_scalar(value, name: str, *, positive: bool = False, nonnegative: bool = F
     >>> as_scalar(2, "length", positive=True)
     2.0
     """
+    if isinstance(value, (str, bytes, complex, np.complexfloating)) or (
+        isinstance(value, np.ndarray) and value.dtype.kind not in _REAL_KINDS
+    ):
+        raise TypeError(f"{name} must be a real number, got {value!r}")
     try:
         x = float(value)
     except (TypeError, ValueError) as exc:
@@ -54,10 +82,7 @@ def as_q(q, n: int, name: str = "q", *, batch: bool = True) -> np.ndarray:
     >>> as_q([0, 1], 2).shape
     (2,)
     """
-    try:
-        arr = np.array(q, dtype=float)
-    except (TypeError, ValueError) as exc:
-        raise TypeError(f"{name} must be an array of numbers, got {q!r}") from exc
+    arr = _real_array(q, name)
     ok = (arr.ndim == 1 and arr.shape[0] == n) or (batch and arr.ndim == 2 and arr.shape[1] == n)
     if not ok:
         want = f"({n},)" + (f" or (B, {n})" if batch else "")

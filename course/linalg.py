@@ -5,8 +5,11 @@ chapter on the SVD shows and checks against :func:`numpy.linalg.svd`. ``pinv`` i
 lecture's truncated pseudo-inverse ``A+ = V S^-1 U^T`` where ``1/s_i`` is replaced by 0
 when ``s_i < rcond * s_0``; ``null_space_projector`` is the lecture's ``J+ J - I``.
 
-The solvers use numpy's SVD (or closed forms for 2 x n Jacobians) for speed; the
-results are the same.
+The solvers apply them without forming the matrices: :func:`pinv_solve` is ``A+ b`` and
+:func:`null_space_step` is ``(J+ J - I) C``, both with the same truncation rule as
+``pinv``. For the ``2 x n`` Jacobians of planar chains they use a closed form (the
+eigen-decomposition of the symmetric ``2 x 2`` matrix ``J J^T``, :func:`sym2_eig`), which
+runs on Python floats for one matrix and on arrays for a stack; otherwise numpy's SVD.
 
 >>> import numpy as np
 >>> A = np.array([[3.0, 0.0], [0.0, 2.0], [0.0, 0.0]])
@@ -26,7 +29,7 @@ import numpy as np
 
 from ._validate import as_finite, as_scalar
 
-__all__ = ["svd", "pinv", "null_space_projector"]
+__all__ = ["svd", "pinv", "pinv_solve", "null_space_projector", "null_space_step", "sym2_eig"]
 
 
 def _as_matrix(A, name: str = "A", *, batch: bool = False) -> np.ndarray:
@@ -35,6 +38,113 @@ def _as_matrix(A, name: str = "A", *, batch: bool = False) -> np.ndarray:
         want = "(m, n)" + (" or a stack (..., m, n)" if batch else "")
         raise ValueError(f"{name} must be a matrix of shape {want}, got shape {A.shape}")
     return A
+
+
+# ---------------------------------------------------------------------------------------------
+# Kernels for floats and arrays alike: one matrix runs on Python floats (the hot path of a
+# single solve), a stack (..., m, n) on arrays, with the same lines of code.
+# ---------------------------------------------------------------------------------------------
+def _pick(cond, a, b):
+    """``np.where`` for arrays, a conditional expression for scalars."""
+    if isinstance(cond, np.ndarray):
+        return np.where(cond, a, b)
+    return a if cond else b
+
+
+def _xp(x):
+    """The module that computes on ``x``: numpy for arrays, math for Python (or numpy) scalars."""
+    return np if isinstance(x, np.ndarray) else math
+
+
+def _col(w):
+    """A per-matrix scalar ``(...)`` as a column ``(..., 1)`` that scales rows ``(..., n)``."""
+    return w[..., None] if isinstance(w, np.ndarray) else w
+
+
+def _matvec(A, x):
+    """``A x`` for one matrix or a stack (batch first)."""
+    return A @ x if A.ndim == 2 else np.einsum("...mn,...n->...m", A, x)
+
+
+def _rmatvec(A, y):
+    """``A^T y`` for one matrix or a stack (batch first)."""
+    return y @ A if A.ndim == 2 else np.einsum("...mn,...m->...n", A, y)
+
+
+def _gram2(J):
+    """The entries ``a, b, c`` of ``J J^T = [[a, b], [b, c]]`` of a ``2 x n`` matrix (floats) or a stack (arrays)."""
+    J0, J1 = J[..., 0, :], J[..., 1, :]
+    if J.ndim == 2:
+        return float(J0 @ J0), float(J0 @ J1), float(J1 @ J1)
+    return (np.einsum("...n,...n->...", J0, J0), np.einsum("...n,...n->...", J0, J1),
+            np.einsum("...n,...n->...", J1, J1))
+
+
+def _rows2(E):
+    """The two components of ``E (..., 2)``: floats for one vector, arrays for a stack."""
+    if E.ndim == 1:
+        return float(E[0]), float(E[1])
+    return E[..., 0], E[..., 1]
+
+
+def sym2_eig(a, b, c):
+    """Eigenvalues ``l1 >= l2`` of the symmetric ``[[a, b], [b, c]]`` and the unit eigenvector ``(x, y)`` of ``l1``.
+
+    The eigenvector of ``l2`` is ``(-y, x)``. ``a, b, c`` are floats (one matrix) or
+    arrays of one shape (a stack); the results are of the same kind. The closed form
+    behind the ``2 x n`` fast paths (``J J^T`` of a planar Jacobian); no input checks.
+
+    >>> sym2_eig(2.0, 1.0, 2.0)
+    (3.0, 1.0, 0.7071067811865475, 0.7071067811865475)
+    >>> l1, l2, x, y = sym2_eig(np.array([1.0, 4.0]), np.array([0.0, 0.0]), np.array([3.0, 4.0]))
+    >>> l1, l2, x, y
+    (array([3., 4.]), array([1., 4.]), array([0., 1.]), array([1., 0.]))
+    """
+    xp = _xp(a)
+    half = 0.5 * (a + c)
+    r = xp.hypot(0.5 * (a - c), b)
+    l1, l2 = half + r, half - r
+    # two forms of the eigenvector of l1, (l1 - c, b) and (b, l1 - a): the larger one is accurate
+    x1, y1, x2, y2 = l1 - c, b, b, l1 - a
+    use1 = abs(x1) + abs(y1) >= abs(x2) + abs(y2)
+    x, y = _pick(use1, x1, x2), _pick(use1, y1, y2)
+    nrm = xp.hypot(x, y)
+    iso = nrm == 0.0  # a multiple of I: any basis is an eigenbasis
+    nrm = _pick(iso, 1.0, nrm)
+    return l1, l2, _pick(iso, 1.0, x / nrm), _pick(iso, 0.0, y / nrm)
+
+
+def _singular_values2(l1, l2):
+    """Singular values ``(..., 2)`` of a ``2 x n`` matrix from the eigenvalues of ``J J^T`` (rounding clipped at 0)."""
+    return np.sqrt(np.maximum(np.stack([l1, l2], axis=-1), 0.0))
+
+
+def _kept_inverse(s, s0, rcond):
+    """The truncation rule of the lecture: ``1 / s`` where ``s >= rcond * s0`` (and ``s > 0``), else 0."""
+    keep = (s > 0.0) & (s >= rcond * s0)
+    return _pick(keep, 1.0 / _pick(keep, s, 1.0), 0.0)
+
+
+def _pinv_apply(J, E, rcond, want_sv=False):
+    """``(J+ E, singular values or None)`` with the truncated ``J+``; ``J (..., m, n)``, ``E (..., m)``; no checks."""
+    if J.shape[-2] == 2:
+        # J J^T = U diag(s^2) U^T, and J+ E = J^T U diag(1 / s^2) U^T E: the rule on s^2 is the rule on s
+        l1, l2, x, y = sym2_eig(*_gram2(J))
+        i1 = _kept_inverse(l1, l1, rcond * rcond)
+        i2 = _kept_inverse(l2, l1, rcond * rcond)
+        e0, e1 = _rows2(E)
+        a1 = (x * e0 + y * e1) * i1
+        a2 = (x * e1 - y * e0) * i2
+        L = J[..., 0, :] * _col(a1 * x - a2 * y) + J[..., 1, :] * _col(a1 * y + a2 * x)
+        return L, (_singular_values2(l1, l2) if want_sv else None)
+    U, s, Vt = np.linalg.svd(J, full_matrices=False)
+    coef = _kept_inverse(s, s[..., :1], rcond) * np.einsum("...mk,...m->...k", U, E)
+    return np.einsum("...kn,...k->...n", Vt, coef), (s if want_sv else None)
+
+
+def _null_space_apply(J, C, rcond):
+    """``(J+ J - I) C`` with the truncated ``J+``, without forming the projector; no checks."""
+    return _pinv_apply(J, _matvec(J, C), rcond)[0] - C
 
 
 def svd(A, *, tol: float = 1e-15, max_sweeps: int = 60):
@@ -52,15 +162,19 @@ def svd(A, *, tol: float = 1e-15, max_sweeps: int = 60):
     A : (m, n) array_like
         Any finite real matrix.
     tol : float, keyword-only
-        A pair of columns counts as orthogonal when ``|w_j . w_k| <= tol * |w_j| |w_k|``.
+        A pair of columns counts as orthogonal when ``|w_j . w_k| <= tol * |w_j| |w_k|``;
+        ``0 < tol < 1`` (the singular values are accurate to about ``tol`` relative).
     max_sweeps : int, keyword-only
-        Cap on the number of sweeps over all pairs (a few suffice in practice).
+        Cap on the number of sweeps over all pairs, ``>= 1`` (a few suffice in practice).
 
     Returns
     -------
     U : (m, k) ndarray with orthonormal columns, ``k = min(m, n)``
     s : (k,) ndarray, the singular values, sorted in descending order (all >= 0)
     Vt : (k, n) ndarray with orthonormal rows
+
+    Raises ``numpy.linalg.LinAlgError`` (a ``ValueError``) when the columns are still not
+    orthogonal after ``max_sweeps`` sweeps: the values would be wrong.
 
     The same shapes as ``numpy.linalg.svd(A, full_matrices=False)``. Singular vectors
     are unique only up to sign (and rotation within repeated singular values); where
@@ -78,12 +192,20 @@ def svd(A, *, tol: float = 1e-15, max_sweeps: int = 60):
     ((3, 2), (2, 2))
     """
     A = _as_matrix(A)
+    tol = as_scalar(tol, "tol", positive=True)
+    if tol >= 1.0:
+        raise ValueError(f"tol must be < 1 (a cosine between columns), got {tol}")
+    if isinstance(max_sweeps, bool) or not isinstance(max_sweeps, (int, np.integer)) or max_sweeps < 1:
+        raise ValueError(f"max_sweeps must be an integer >= 1, got {max_sweeps!r}")
     m, n = A.shape
     if m < n:  # wide: A^T = U' S V'^T, so A = V' S U'^T
         U, s, Vt = svd(A.T, tol=tol, max_sweeps=max_sweeps)
         return Vt.T, s, U.T
     W = A.copy()  # columns become U * s
     V = np.eye(n)
+    # a column this small is zero at the precision of A: it counts as orthogonal to every other
+    negligible = (max(m, n) * np.finfo(float).eps) ** 2 * float(np.sum(A * A))
+    rotated = False
     for _ in range(max_sweeps):
         rotated = False
         for j in range(n - 1):
@@ -91,7 +213,8 @@ def svd(A, *, tol: float = 1e-15, max_sweeps: int = 60):
                 alpha = float(W[:, j] @ W[:, j])
                 beta = float(W[:, k] @ W[:, k])
                 gamma = float(W[:, j] @ W[:, k])
-                if gamma == 0.0 or abs(gamma) <= tol * math.sqrt(alpha * beta):
+                if gamma == 0.0 or min(alpha, beta) <= negligible or \
+                        abs(gamma) <= tol * math.sqrt(alpha) * math.sqrt(beta):
                     continue
                 rotated = True
                 # the rotation (c, s) = (cos t, sin t) that zeroes the off-diagonal entry of the
@@ -110,6 +233,9 @@ def svd(A, *, tol: float = 1e-15, max_sweeps: int = 60):
                 V[:, k] = sn * vj + c * vk
         if not rotated:
             break
+    if rotated:
+        raise np.linalg.LinAlgError(f"svd: the columns are not orthogonal (tol={tol:g}) after max_sweeps={max_sweeps}"
+                                    " sweeps; allow more sweeps")
     s = np.sqrt(np.sum(W * W, axis=0))
     order = np.argsort(-s, kind="stable")
     s, W, V = s[order], W[:, order], V[:, order]
@@ -160,9 +286,41 @@ def pinv(A, rcond: float = 1e-3) -> np.ndarray:
     if A.size == 0:
         return np.zeros(A.shape[:-2] + (A.shape[-1], A.shape[-2]))
     U, s, Vt = np.linalg.svd(A, full_matrices=False)
-    keep = (s > 0) & (s >= rcond * s[..., :1])
-    s_inv = np.where(keep, 1.0 / np.where(keep, s, 1.0), 0.0)
+    s_inv = _kept_inverse(s, s[..., :1], rcond)
     return np.swapaxes(Vt, -1, -2) @ (s_inv[..., :, None] * np.swapaxes(U, -1, -2))
+
+
+def pinv_solve(A, b, rcond: float = 1e-3) -> np.ndarray:
+    """``A+ b`` with the truncated pseudo-inverse of :func:`pinv`, without forming ``A+``.
+
+    The least-squares solution of minimum norm of ``A x = b`` (for the truncated ``A``);
+    the step ``L = J+ E`` of the lecture's solver. Accepts stacks, batch first.
+
+    Parameters
+    ----------
+    A : (m, n) or (B, m, n) array_like
+    b : (m,) or (B, m) array_like
+    rcond : float
+        Relative cut-off, ``>= 0``.
+
+    Returns
+    -------
+    (n,) or (B, n) ndarray
+
+    Examples
+    --------
+    >>> J = np.array([[0.0, 0.0], [2.0, 1.0]])   # a stretched 2-link arm along x
+    >>> pinv_solve(J, [0.0, 1.0])
+    array([0.4, 0.2])
+    >>> bool(np.allclose(pinv_solve(J, [0.3, 1.0]), pinv(J) @ [0.3, 1.0]))
+    True
+    """
+    A = _as_matrix(A, batch=True)
+    b = as_finite(b, "b", shape=A.shape[:-1])
+    rcond = as_scalar(rcond, "rcond", nonnegative=True)
+    if A.size == 0:
+        return np.zeros(A.shape[:-2] + (A.shape[-1],))
+    return _pinv_apply(A, b, rcond)[0]
 
 
 def null_space_projector(J, J_pinv=None, *, rcond: float = 1e-3) -> np.ndarray:
@@ -200,3 +358,27 @@ def null_space_projector(J, J_pinv=None, *, rcond: float = 1e-3) -> np.ndarray:
         if J_pinv.shape != want:
             raise ValueError(f"J_pinv must have shape {want} (the shape of J transposed), got {J_pinv.shape}")
     return J_pinv @ J - np.eye(J.shape[-1])
+
+
+def null_space_step(J, C, rcond: float = 1e-3) -> np.ndarray:
+    """``(J+ J - I) C``, the lecture's null-space term, without forming the ``(n, n)`` projector.
+
+    ``null_space_step(J, C) == null_space_projector(J) @ C``: ``J`` times it is 0, and it
+    points against ``C``. Accepts stacks, batch first.
+
+    Parameters
+    ----------
+    J : (m, n) or (B, m, n) array_like
+    C : (n,) or (B, n) array_like
+    rcond : float
+        Truncation of ``J+``, ``>= 0``.
+
+    Examples
+    --------
+    >>> null_space_step([[1.0, 1.0]], [3.0, -7.0])
+    array([-5.,  5.])
+    """
+    J = _as_matrix(J, "J", batch=True)
+    C = as_finite(C, "C", shape=J.shape[:-2] + (J.shape[-1],))
+    rcond = as_scalar(rcond, "rcond", nonnegative=True)
+    return _null_space_apply(J, C, rcond)
