@@ -191,11 +191,13 @@ class Chain:
             c["all_revolute"] = bool(revolute.all())
             # the common planar arm: revolute joints about +z only, so theta = base_angle + cumsum(q)
             c["plain"] = c["all_revolute"] and bool(np.all(sign == 1.0))
-        else:
-            c["axes"] = axes
+        c["axes"] = axes
         limits = np.array([j.limits for j in joints], dtype=float)
-        limits.setflags(write=False)
         c["limits"] = limits
+        for key in ("axes", "limits", "sign"):
+            if key in c:
+                c[key].setflags(write=False)
+        c["has_limits"] = bool(np.isfinite(limits).any())
         object.__setattr__(self, "_c", c)
 
     # -- description --------------------------------------------------------------------
@@ -223,6 +225,46 @@ class Chain:
     def revolute(self) -> np.ndarray:
         """``(n,)`` bool mask of the revolute joints."""
         return self._c["revolute"].copy()
+
+    @property
+    def axes(self) -> np.ndarray:
+        """``(n, 3)`` unit axes of the joints, each in its joint's own frame (read-only).
+
+        >>> planar_chain([1, 1]).axes.tolist()
+        [[0.0, 0.0, 1.0], [0.0, 0.0, 1.0]]
+        """
+        return self._c["axes"]
+
+    @property
+    def signs(self) -> np.ndarray:
+        """2D chains: ``(n,)`` +1 for a revolute joint about +z, -1 about -z, 0 for a prismatic joint (read-only).
+
+        A revolute joint turns the links after it by ``signs[i] * q[i]``.
+        """
+        if self.dim != 2:
+            raise ValueError("signs are for 2D chains; a 3D joint turns about its axis (see axes)")
+        return self._c["sign"]
+
+    @property
+    def base_angle(self) -> float:
+        """2D chains: the orientation of the base frame, in radians.
+
+        >>> planar_chain([1.0], base=[[0, -1, 0], [1, 0, 0], [0, 0, 1]]).base_angle
+        1.5707963267948966
+        """
+        if self.dim != 2:
+            raise ValueError("base_angle is for 2D chains; use base[:3, :3] in 3D")
+        return self._c["base_angle"]
+
+    @property
+    def all_revolute(self) -> bool:
+        """True when every joint is revolute."""
+        return bool(self._c["revolute"].all())
+
+    @property
+    def has_limits(self) -> bool:
+        """True when some joint has a finite limit."""
+        return self._c["has_limits"]
 
     @property
     def reach(self) -> float:

@@ -73,9 +73,10 @@ def _rmatvec(A, y):
 
 def _gram2(J):
     """The entries ``a, b, c`` of ``J J^T = [[a, b], [b, c]]`` of a ``2 x n`` matrix (floats) or a stack (arrays)."""
-    J0, J1 = J[..., 0, :], J[..., 1, :]
     if J.ndim == 2:
-        return float(J0 @ J0), float(J0 @ J1), float(J1 @ J1)
+        (a, b), (_, c) = (J @ J.T).tolist()
+        return a, b, c
+    J0, J1 = J[..., 0, :], J[..., 1, :]
     return (np.einsum("...n,...n->...", J0, J0), np.einsum("...n,...n->...", J0, J1),
             np.einsum("...n,...n->...", J1, J1))
 
@@ -83,8 +84,13 @@ def _gram2(J):
 def _rows2(E):
     """The two components of ``E (..., 2)``: floats for one vector, arrays for a stack."""
     if E.ndim == 1:
-        return float(E[0]), float(E[1])
+        return E.tolist()
     return E[..., 0], E[..., 1]
+
+
+def _pair(y0, y1):
+    """``(..., 2)`` from two floats or two arrays: the inverse of :func:`_rows2`."""
+    return np.stack([y0, y1], axis=-1) if isinstance(y0, np.ndarray) else np.array([y0, y1])
 
 
 def sym2_eig(a, b, c):
@@ -119,6 +125,19 @@ def _singular_values2(l1, l2):
     return np.sqrt(np.maximum(np.stack([l1, l2], axis=-1), 0.0))
 
 
+def _svd2(J):
+    """``U (..., 2, 2), s (..., 2), Vt (..., 2, n)`` of a ``2 x n`` matrix or a stack, like ``numpy.linalg.svd``.
+
+    From :func:`sym2_eig` of ``J J^T``; ``Vt``'s rows are ``J^T u_i / s_i`` (0 where ``s_i = 0``).
+    """
+    l1, l2, x, y = sym2_eig(*_gram2(J))
+    U = np.empty(np.shape(l1) + (2, 2))
+    U[..., 0, 0], U[..., 1, 0], U[..., 0, 1], U[..., 1, 1] = x, y, -y, x
+    s = _singular_values2(l1, l2)
+    inv = _kept_inverse(s, s[..., :1], 0.0)
+    return U, s, (np.swapaxes(U, -1, -2) @ J) * inv[..., :, None]
+
+
 def _kept_inverse(s, s0, rcond):
     """The truncation rule of the lecture: ``1 / s`` where ``s >= rcond * s0`` (and ``s > 0``), else 0."""
     keep = (s > 0.0) & (s >= rcond * s0)
@@ -135,7 +154,7 @@ def _pinv_apply(J, E, rcond, want_sv=False):
         e0, e1 = _rows2(E)
         a1 = (x * e0 + y * e1) * i1
         a2 = (x * e1 - y * e0) * i2
-        L = J[..., 0, :] * _col(a1 * x - a2 * y) + J[..., 1, :] * _col(a1 * y + a2 * x)
+        L = _rmatvec(J, _pair(a1 * x - a2 * y, a1 * y + a2 * x))
         return L, (_singular_values2(l1, l2) if want_sv else None)
     U, s, Vt = np.linalg.svd(J, full_matrices=False)
     coef = _kept_inverse(s, s[..., :1], rcond) * np.einsum("...mk,...m->...k", U, E)

@@ -1,4 +1,4 @@
-"""Numerical inverse kinematics: one shared loop, one step per method.
+"""Numerical inverse kinematics: one loop, one step per method.
 
 The lecture's algorithm (``inverseKinematics()``), with every method supplying only its
 step ``L`` and one loop owning everything else::
@@ -11,6 +11,13 @@ step ``L`` and one loop owning everything else::
         joint limits: zero the columns of the joints that would leave, re-solve (below)
         Q = Q + L;  E = target - f(Q)
 
+There is one loop, :func:`_run`, for a batch of any size: :func:`solve_many` runs it on all
+its targets at once, :func:`solve` on a batch of one, recording its history through a
+callback. Speed lives in the kernels, not in a second loop: each phase (the step, the
+clamp, the trust region, the evaluation) runs the same lines on a single pose, where
+numpy's scalars and the ``2 x n`` closed forms of :mod:`course.linalg` are fast, as on a
+batch of poses.
+
 What the loop adds to the lecture, each documented where it is done:
 
 * **Joint limits** (``limits=True``), as the lecture's modified algorithm: after computing
@@ -20,36 +27,50 @@ What the loop adds to the lecture, each documented where it is done:
   motion ``l_i = bound - q_i`` is subtracted from ``E`` before re-solving), so a limit can
   be reached; a joint already on its limit gets ``l_i = 0`` exactly. (When the re-solved
   step is then shortened by the clamp, the whole step is scaled, ``l_i`` included: the
-  joint approaches its bound over the next iterations rather than landing on it at once.) Every ``q`` the loop
-  produces is within the limits (a final ``clip`` removes rounding).
+  joint approaches its bound over the next iterations rather than landing on it at once.)
+  Every ``q`` the loop produces is within the limits (a final ``clip`` removes rounding).
 * **Monotone error**: a step that increases ``|E|`` is halved (at most ``max_halvings``
-  times; with a preference, its null-space term is dropped first); if even that fails,
-  the solver has stalled. The error of every record of the history is <= the one before.
+  times; with a preference, its null-space term is dropped first). The error of every
+  record of the history is <= the one before.
 * **No oscillation**: a step that reverses the previous one (cosine < -1/2) halves the
   step cap of that target, a trust region: the linear model overshot; other steps let the
   cap grow back (doubling) to ``max_step``.
-* **Stalls and singular starts**: a step that is (numerically) zero while ``|E| >= tol``,
-  a failed halving, or less than ``progress_rtol`` relative progress over ``patience``
-  iterations is a *stall*. The stretched arm with the target inside reach along it is
-  such a pose: ``E`` is orthogonal to the range of ``J``, so ``J+ E = J^T E = 0`` exactly.
-  (A step is numerically zero when ``max |L_i| <= 1e-14``.)
+* **Stalls**: a step that does not lower ``|E|`` by more than rounding (relative change
+  below :data:`NOISE_RTOL`, even after halving), or less than ``progress_rtol`` relative
+  progress over the last ``patience`` iterations, is a *stall*. Both are relative to the
+  error itself, so they hold for a chain of any size. The stretched arm with the target
+  inside reach along it is such a pose: ``E`` is orthogonal to the range of ``J``, so
+  ``J+ E = J^T E = 0`` exactly.
   On a stall the loop *probes* the neighbourhood: the ``4n`` poses ``q +- delta e_i``
-  (``delta`` = ``perturbation`` and ``perturbation / 10``, kept inside the limits), and the
-  four poses ``q +- delta v`` along the direction ``v`` of most negative curvature of
+  (``delta`` = ``perturbation`` and ``perturbation / 10`` radians, times the joint's
+  range or the chain's length for a prismatic joint, kept inside the limits), and the four
+  poses ``q +- delta v`` along the direction ``v`` of most negative curvature of
   ``|E|^2 / 2`` (the eigenvector of its Hessian, from finite differences of ``J^T E``). A
   stretched arm with the target inward along it is a saddle, not a minimum: every single
   joint moved alone takes the end further away, but folding the elbow (several joints
-  together, along ``v``) brings it closer, to second order, so the error stays monotone. If one
-  is better, the solve moves there (recorded in the history as an ordinary step) and goes
-  on, at most ``max_perturbations`` times; this is deterministic (no random numbers) and
-  keeps the error monotone. If no probe is better, the pose is a minimum of ``|E|``: the
-  reason is ``"unreachable"`` when the gradient ``J^T E``, restricted to the motions the
-  limits allow, is also below ``unreachable_rtol * |J| |E|`` (out of reach, of the chain
-  or of its limits, from this start), ``"stalled"`` otherwise (or when the probes are
-  used up). The best pose seen is returned.
+  together, along ``v``) brings it closer, to second order. If one probe is better, the
+  solve moves there (recorded in the history as an ordinary step) and goes on, at most
+  ``max_perturbations`` times; this is deterministic (no random numbers) and keeps the
+  error monotone. Otherwise the solve stops, at the best pose seen, with a reason.
 
-Reasons (:data:`REASONS`): ``"converged"`` (``|E| < tol``), ``"max_iter"``,
-``"unreachable"``, ``"stalled"``.
+Reasons (:data:`REASONS`):
+
+* ``"converged"``: ``|E| < tol``, the target is reached.
+* ``"max_iter"``: the iteration cap was hit while the error was still decreasing.
+* ``"out_of_reach"``: no pose can reach the target, and the solve stopped at a minimum of
+  the error. Proved from the chain alone: the target (the point of ``link``) is further
+  from the base than the sum of the link lengths, the tip and the largest extensions of
+  the prismatic joints (their limits, with ``limits=True``), by at least ``tol``; or, for a
+  chain of revolute joints only, closer to the base than the longest link can fold back.
+* ``"local_minimum"``: a minimum of ``|E|`` above ``tol`` was found from this start (no
+  probe is better, and the gradient ``J^T E``, restricted to the motions the limits allow,
+  is below ``minimum_rtol * |J| |E|``). Another start may reach the target.
+* ``"stalled"``: no progress, yet not a minimum of the error: the method got stuck (even
+  after probing around), or the probes were used up.
+
+``"unreachable"``, the name of the two minima before they were told apart, still compares
+equal to ``"out_of_reach"`` and ``"local_minimum"`` for one release, with a
+``DeprecationWarning``.
 
 >>> import numpy as np
 >>> from course import planar_chain
@@ -65,13 +86,14 @@ from __future__ import annotations
 
 import cmath
 import math
-import weakref
+import warnings
 from dataclasses import dataclass
 
 import numpy as np
 
 from ._validate import as_finite, as_q, as_scalar
 from .chain import Chain
+from .linalg import _col, _gram2, _matvec, _null_space_apply, _pair, _pick, _pinv_apply, _rmatvec, _rows2, _svd2
 from .transforms import wrap_angle
 
 __all__ = [
@@ -83,6 +105,7 @@ __all__ = [
     "Method",
     "METHODS",
     "REASONS",
+    "Reason",
     "pinv_step",
     "transpose_step",
     "dls_step",
@@ -90,19 +113,67 @@ __all__ = [
     "ccd_sweep",
     "fabrik_sweep",
     "DEFAULT_MAX_STEP",
+    "NOISE_RTOL",
 ]
 
 #: The lecture's clamp: "garder pas < 2 degres", in radians.
 DEFAULT_MAX_STEP = float(np.deg2rad(2.0))
 
+#: A step that changes ``|E|`` by less than this fraction of ``|E|`` is rounding noise: no progress.
+NOISE_RTOL = 1e-12
+
+#: Targets further than this from the base are refused: the solver squares distances.
+MAX_DISTANCE = 1e100
+
+
+# ---------------------------------------------------------------------------------------
+# Reasons
+# ---------------------------------------------------------------------------------------
 REASONS = {
     "converged": "|E| < tol: the target is reached",
     "max_iter": "the iteration cap was hit while the error was still decreasing",
-    "unreachable": "the error reached a minimum > tol: out of reach (of the chain, or of its limits) from this start",
+    "out_of_reach": "no pose reaches the target (it is beyond the chain or its limits); the error is at a minimum",
+    "local_minimum": "a minimum of the error above tol, found from this start: another start may reach the target",
     "stalled": "no progress, yet not a minimum of the error: the method got stuck (even after probing around)",
 }
-_REASON_CODES = tuple(REASONS)
-_CONVERGED, _MAX_ITER, _UNREACHABLE, _STALLED = range(4)
+_CONVERGED, _MAX_ITER, _OUT_OF_REACH, _LOCAL_MINIMUM, _STALLED = range(5)
+_DEPRECATED_REASON = "unreachable"
+_MINIMA = ("out_of_reach", "local_minimum")
+
+
+class Reason(str):
+    """A reason of :data:`REASONS`: a plain string, which also answers to its deprecated name.
+
+    ``"unreachable"`` was the one name of both minima; it compares equal to
+    ``"out_of_reach"`` and ``"local_minimum"`` (with a ``DeprecationWarning``) for one
+    release, so that code written for it keeps working.
+
+    >>> r = Reason("local_minimum")
+    >>> r == "local_minimum", r in REASONS
+    (True, True)
+    >>> import warnings
+    >>> with warnings.catch_warnings():
+    ...     warnings.simplefilter("ignore", DeprecationWarning)
+    ...     r == "unreachable", Reason("stalled") == "unreachable"
+    (True, False)
+    """
+
+    __slots__ = ()
+
+    def __eq__(self, other):
+        if isinstance(other, str) and str.__eq__(other, _DEPRECATED_REASON) and not str.__eq__(self, other):
+            warnings.warn('reason "unreachable" is deprecated: it is now "out_of_reach" (provably beyond the chain) '
+                          'or "local_minimum" (a minimum from this start)', DeprecationWarning, stacklevel=2)
+            return str(self) in _MINIMA
+        return str.__eq__(self, other)
+
+    def __ne__(self, other):
+        return not self.__eq__(other)
+
+    __hash__ = str.__hash__
+
+
+_REASON_OF_CODE = tuple(Reason(name) for name in ("converged", "max_iter", "out_of_reach", "local_minimum", "stalled"))
 
 
 # ---------------------------------------------------------------------------------------
@@ -148,8 +219,8 @@ class IKResult:
     error : float
         ``|target - f(q)|`` (with an orientation target, the norm of the position error
         stacked with the weighted orientation error).
-    reason : str
-        One of :data:`REASONS`.
+    reason : Reason
+        One of :data:`REASONS` (a ``str``).
     history : tuple of Step
         ``history[0]`` is the starting pose (step zeros), then one record per iteration;
         empty when ``record_history=False``.
@@ -178,7 +249,7 @@ class BatchResult:
     success : (B,) bool ndarray
     iterations : (B,) int ndarray
     error : (B,) ndarray
-    reason : (B,) ndarray of str, one of :data:`REASONS` per target
+    reason : (B,) ndarray of Reason (str), one of :data:`REASONS` per target
     """
 
     q: np.ndarray
@@ -192,96 +263,26 @@ class BatchResult:
 
 
 # ---------------------------------------------------------------------------------------
-# Small closed forms: 2 x 2 symmetric eigen-decomposition and solve, batched
-# ---------------------------------------------------------------------------------------
-def _gram2(J):
-    """The entries ``a, b, c`` of ``J J^T = [[a, b], [b, c]]`` for batched 2 x n Jacobians."""
-    J0, J1 = J[..., 0, :], J[..., 1, :]
-    return np.einsum("...n,...n->...", J0, J0), np.einsum("...n,...n->...", J0, J1), np.einsum("...n,...n->...", J1, J1)
-
-
-def _sym2_eig(a, b, c):
-    """Eigenvalues ``(l1 >= l2)`` and the unit eigenvector ``(x, y)`` of ``l1`` of batched ``[[a, b], [b, c]]``."""
-    half_tr = 0.5 * (a + c)
-    r = np.hypot(0.5 * (a - c), b)
-    l1 = half_tr + r
-    l2 = half_tr - r
-    # eigenvector of l1: the larger of the two candidate forms, for accuracy
-    x1, y1 = l1 - c, b
-    x2, y2 = b, l1 - a
-    use1 = np.abs(x1) + np.abs(y1) >= np.abs(x2) + np.abs(y2)
-    x = np.where(use1, x1, x2)
-    y = np.where(use1, y1, y2)
-    nrm = np.hypot(x, y)
-    iso = nrm == 0.0  # A is a multiple of I: any basis is an eigenbasis
-    nrm = np.where(iso, 1.0, nrm)
-    x = np.where(iso, 1.0, x / nrm)
-    y = np.where(iso, 0.0, y / nrm)
-    return l1, l2, x, y
-
-
-def _JJt(J):
-    return J @ np.swapaxes(J, -1, -2)
-
-
-def _Jt_y(J, y):
-    return np.einsum("...mn,...m->...n", J, y)
-
-
-def _J_x(J, x):
-    return np.einsum("...mn,...n->...m", J, x)
-
-
-# ---------------------------------------------------------------------------------------
-# Steps: (J, E) -> (L, singular values or None).  J (..., m, n), E (..., m), batch first.
+# Steps: (J, E) -> (L, singular values or None).  J (m, n) or (B, m, n), E (m,) or (B, m).
+# One pose runs the same lines as a batch (the 2 x n closed forms then work on floats).
 # Locked joints arrive as zero columns of J; a step must give them l_i = 0.
 # ---------------------------------------------------------------------------------------
-def _pinv2(J, E, rcond, want_sv):
-    """Truncated ``J+ E`` for one 2 x n Jacobian, in closed form on Python floats (the hot path)."""
-    J0, J1 = J[0], J[1]
-    a, b, c = float(J0 @ J0), float(J0 @ J1), float(J1 @ J1)
-    half, r = 0.5 * (a + c), math.hypot(0.5 * (a - c), b)
-    l1, l2 = half + r, half - r
-    x1, y1, x2, y2 = l1 - c, b, b, l1 - a
-    if abs(x1) + abs(y1) >= abs(x2) + abs(y2):
-        x, y = x1, y1
-    else:
-        x, y = x2, y2
-    nrm = math.hypot(x, y)
-    x, y = (1.0, 0.0) if nrm == 0.0 else (x / nrm, y / nrm)
-    e0, e1 = float(E[0]), float(E[1])
-    cut = rcond * rcond * l1
-    a1 = (x * e0 + y * e1) / l1 if (l1 > 0.0 and l1 >= cut) else 0.0
-    a2 = (-y * e0 + x * e1) / l2 if (l2 > 0.0 and l2 >= cut) else 0.0
-    L = J0 * (a1 * x - a2 * y) + J1 * (a1 * y + a2 * x)
-    s = np.array([math.sqrt(max(l1, 0.0)), math.sqrt(max(l2, 0.0))]) if want_sv else None
-    return L, s
+def _floats(a):
+    """``a`` as a float array (arrays that are one pass through)."""
+    return a if type(a) is np.ndarray and a.dtype == np.float64 else np.asarray(a, dtype=float)
 
 
-def _pinv_apply(J, E, rcond, want_sv=False):
-    """Truncated ``J+ E`` (batched) and the singular values."""
-    m = J.shape[-2]
-    if J.ndim == 2 and m == 2:
-        return _pinv2(J, E, rcond, want_sv)
-    if m == 2:
-        l1, l2, x, y = _sym2_eig(*_gram2(J))
-        cut = rcond * rcond * l1
-        k1 = (l1 > 0.0) & (l1 >= cut)
-        k2 = (l2 > 0.0) & (l2 >= cut)
-        a1 = np.where(k1, (x * E[..., 0] + y * E[..., 1]) / np.where(k1, l1, 1.0), 0.0)
-        a2 = np.where(k2, (-y * E[..., 0] + x * E[..., 1]) / np.where(k2, l2, 1.0), 0.0)
-        w0, w1 = a1 * x - a2 * y, a1 * y + a2 * x  # w = U S^-2 U^T E
-        L = J[..., 0, :] * w0[..., None] + J[..., 1, :] * w1[..., None]  # J^T w = V S^-1 U^T E
-        s = np.sqrt(np.stack([l1, np.maximum(l2, 0.0)], axis=-1)) if want_sv else None
-        return L, s
-    U, s, Vt = np.linalg.svd(J, full_matrices=False)
-    keep = (s > 0) & (s >= rcond * s[..., :1])
-    coef = np.where(keep, np.einsum("...mk,...m->...k", U, E) / np.where(keep, s, 1.0), 0.0)
-    return np.einsum("...kn,...k->...n", Vt, coef), (s if want_sv else None)
+def _singular_values(J):
+    """Singular values of ``J`` (or of each matrix of a stack): the 2 x n closed form, else numpy's SVD."""
+    if J.shape[-2] == 2:
+        return _svd2(J)[1]
+    return np.linalg.svd(J, compute_uv=False)
 
 
 def pinv_step(J, E, *, rcond: float = 1e-3, want_sv: bool = False):
     """Lecture: L = J+ E with the truncated SVD pseudo-inverse (1/s_i -> 0 where s_i < rcond s_0).
+
+    The kernel of :func:`course.linalg.pinv_solve` (the same truncation as :func:`course.linalg.pinv`).
 
     Parameters
     ----------
@@ -307,8 +308,7 @@ def pinv_step(J, E, *, rcond: float = 1e-3, want_sv: bool = False):
     >>> pinv_step(J, np.array([-0.5, 0.0]))[0]   # E along the arm: nothing to do
     array([0., 0.])
     """
-    J = np.asarray(J, dtype=float)
-    E = np.asarray(E, dtype=float)
+    J, E = _floats(J), _floats(E)
     return _pinv_apply(J, E, rcond, want_sv)
 
 
@@ -324,20 +324,12 @@ def transpose_step(J, E, *, rcond: float = 1e-3, want_sv: bool = False):
     >>> transpose_step(J, np.array([1.0, 0.0]))[0]
     array([1., 0.])
     """
-    J = np.asarray(J, dtype=float)
-    E = np.asarray(E, dtype=float)
-    if J.ndim == 2:
-        g = J.T @ E
-        Jg = J @ g
-        den = float(Jg @ Jg)
-        s = np.linalg.svd(J, compute_uv=False) if want_sv else None
-        return (float(g @ g) / den if den > 0.0 else 0.0) * g, s
-    g = _Jt_y(J, E)
-    Jg = _J_x(J, g)
-    den = np.sum(Jg * Jg, axis=-1)
-    alpha = np.where(den > 0.0, np.sum(g * g, axis=-1) / np.where(den > 0.0, den, 1.0), 0.0)
-    s = np.linalg.svd(J, compute_uv=False) if want_sv else None
-    return alpha[..., None] * g, s
+    J, E = _floats(J), _floats(E)
+    g = _rmatvec(J, E)
+    Jg = _matvec(J, g)
+    den = np.einsum("...m,...m->...", Jg, Jg)
+    alpha = _pick(den > 0.0, np.einsum("...n,...n->...", g, g) / _pick(den > 0.0, den, 1.0), 0.0)
+    return _col(alpha) * g, (_singular_values(J) if want_sv else None)
 
 
 #: DLS damping rule: lambda^2 = damping * |E|^2 + min_damping^2 (Sugihara 2011's choice)
@@ -353,8 +345,8 @@ def dls_step(J, E, *, rcond: float = 1e-3, want_sv: bool = False, damping: float
 
     The damping rule (Sugihara 2011, "solvability-unconcerned" IK) is large far from the
     target or when it is out of reach (|E| large), which keeps the steps bounded near
-    singular poses, and shrinks to ``min_damping`` near the solution, where the step
-    becomes the Gauss-Newton one and converges fast. ``rcond`` is unused.
+    singular poses, and shrinks to ``min_damping`` (a length) near the solution, where the
+    step becomes the Gauss-Newton one and converges fast. ``rcond`` is unused.
 
     Examples
     --------
@@ -362,70 +354,19 @@ def dls_step(J, E, *, rcond: float = 1e-3, want_sv: bool = False, damping: float
     >>> dls_step(J, np.array([0.1, 0.0]), damping=0.0, min_damping=0.0)[0]
     array([0.1, 0. ])
     """
-    J = np.asarray(J, dtype=float)
-    E = np.asarray(E, dtype=float)
-    if J.ndim == 2 and J.shape[0] == 2:  # one 2 x n Jacobian: closed form on Python floats (the hot path)
-        J0, J1 = J[0], J[1]
-        e0, e1 = float(E[0]), float(E[1])
+    J, E = _floats(J), _floats(E)
+    if J.shape[-2] == 2:  # (J J^T + lambda^2 I) y = E solved in closed form: floats for one J
+        e0, e1 = _rows2(E)
         lam2 = damping * (e0 * e0 + e1 * e1) + min_damping * min_damping
-        a, b, c = float(J0 @ J0), float(J0 @ J1), float(J1 @ J1)
-        det = (a + lam2) * (c + lam2) - b * b
-        y0, y1 = ((c + lam2) * e0 - b * e1) / det, ((a + lam2) * e1 - b * e0) / det
-        s = None
-        if want_sv:
-            half, r = 0.5 * (a + c), math.hypot(0.5 * (a - c), b)
-            s = np.sqrt(np.maximum([half + r, half - r], 0.0))
-        return J0 * y0 + J1 * y1, s
-    lam2 = damping * np.einsum("...m,...m->...", E, E) + min_damping * min_damping
-    m = J.shape[-2]
-    s = None
-    if m == 2:
         a, b, c = _gram2(J)
         a, c = a + lam2, c + lam2
         det = a * c - b * b
-        e0, e1 = E[..., 0], E[..., 1]
-        y0, y1 = (c * e0 - b * e1) / det, (a * e1 - b * e0) / det
-        if want_sv:
-            l1, l2, _, _ = _sym2_eig(a - lam2, b, c - lam2)
-            s = np.sqrt(np.maximum(np.stack([l1, l2], axis=-1), 0.0))
-        return J[..., 0, :] * y0[..., None] + J[..., 1, :] * y1[..., None], s
+        L = _rmatvec(J, _pair((c * e0 - b * e1) / det, (a * e1 - b * e0) / det))
     else:
-        A = _JJt(J) + lam2[..., None, None] * np.eye(m)
-        y = np.linalg.solve(A, E[..., None])[..., 0]
-        if want_sv:
-            s = np.linalg.svd(J, compute_uv=False)
-    return _Jt_y(J, y), s
-
-
-def _sdls2(J, E, gamma_max, want_sv):
-    """:func:`sdls_step` for one 2 x n Jacobian and one effector, with the closed-form 2x2 eigen-decomposition."""
-    J0, J1 = J[0], J[1]
-    a, b, c = float(J0 @ J0), float(J0 @ J1), float(J1 @ J1)
-    half, r = 0.5 * (a + c), math.hypot(0.5 * (a - c), b)
-    l1, l2 = half + r, max(half - r, 0.0)
-    x1, y1, x2, y2 = l1 - c, b, b, l1 - a
-    x, y = (x1, y1) if abs(x1) + abs(y1) >= abs(x2) + abs(y2) else (x2, y2)
-    nrm = math.hypot(x, y)
-    x, y = (1.0, 0.0) if nrm == 0.0 else (x / nrm, y / nrm)
-    e0, e1 = float(E[0]), float(E[1])
-    rho = np.sqrt(J0 * J0 + J1 * J1)  # |J_j|, the end-point motion per unit of joint j
-    s1, s2 = math.sqrt(max(l1, 0.0)), math.sqrt(l2)
-    L = np.zeros(J.shape[1])
-    for (ux, uy), si in (((x, y), s1), ((-y, x), s2)):
-        if si <= 1e-12 * s1 or si == 0.0:
-            continue
-        v = (ux * J0 + uy * J1) / si  # v_i = J^T u_i / s_i
-        M = float(np.abs(v) @ rho) / si
-        gamma = gamma_max * min(1.0, 1.0 / M) if M > 0 else gamma_max  # N_i = |u_i| = 1
-        phi = ((ux * e0 + uy * e1) / si) * v
-        mx = float(np.abs(phi).max())
-        if mx > gamma:
-            phi *= gamma / mx
-        L += phi
-    mx = float(np.abs(L).max())
-    if mx > gamma_max:
-        L *= gamma_max / mx
-    return L, (np.array([s1, s2]) if want_sv else None)
+        lam2 = damping * np.einsum("...m,...m->...", E, E) + min_damping * min_damping
+        A = J @ np.swapaxes(J, -1, -2) + _col(lam2)[..., None] * np.eye(J.shape[-2])
+        L = _rmatvec(J, np.linalg.solve(A, E[..., None])[..., 0])
+    return L, (_singular_values(J) if want_sv else None)
 
 
 def sdls_step(J, E, *, rcond: float = 1e-3, want_sv: bool = False, gamma_max: float = np.pi / 4, blocks=None):
@@ -438,7 +379,8 @@ def sdls_step(J, E, *, rcond: float = 1e-3, want_sv: bool = False, gamma_max: fl
     ``L = clamp_max_abs(sum_i phi_i, gamma_max)``. Directions that would need large joint
     motion for little end motion (near a singularity) get small steps, without a
     global damping constant. ``blocks`` lists the row slices of the effectors (default: all
-    rows one effector). ``rcond`` only drops exactly singular directions (``s_i <= 1e-12 s_0``).
+    rows one effector). ``rcond`` is unused: only exactly singular directions
+    (``s_i <= 1e-12 s_0``) are dropped. The SVD of a ``2 x n`` Jacobian is the closed form.
 
     Examples
     --------
@@ -446,33 +388,38 @@ def sdls_step(J, E, *, rcond: float = 1e-3, want_sv: bool = False, gamma_max: fl
     >>> sdls_step(J, np.array([0.1, -0.2]))[0]
     array([ 0.1, -0.2])
     """
-    J = np.asarray(J, dtype=float)
-    E = np.asarray(E, dtype=float)
-    if J.ndim == 2 and J.shape[0] == 2 and (blocks is None or len(blocks) == 1):
-        return _sdls2(J, E, gamma_max, want_sv)
-    U, s, Vt = np.linalg.svd(J, full_matrices=False)
+    J, E = _floats(J), _floats(E)
     m = J.shape[-2]
+    U, s, Vt = _svd2(J) if m == 2 else np.linalg.svd(J, full_matrices=False)
     if blocks is None:
         blocks = (slice(0, m),)
     alpha = np.einsum("...mk,...m->...k", U, E)
     N = sum(np.linalg.norm(U[..., b, :], axis=-2) for b in blocks)  # (..., k)
     rho = np.stack([np.linalg.norm(J[..., b, :], axis=-2) for b in blocks], axis=0)  # (l, ..., n)
-    absV = np.abs(Vt)  # (..., k, n)
     keep = s > 1e-12 * s[..., :1]
     s_safe = np.where(keep, s, 1.0)
-    M = np.einsum("...kn,l...n->...k", absV, rho) / s_safe
+    M = np.einsum("...kn,l...n->...k", np.abs(Vt), rho) / s_safe
     gamma = gamma_max * np.minimum(1.0, np.where(M > 0, N / np.where(M > 0, M, 1.0), 1.0))
     phi = (np.where(keep, alpha / s_safe, 0.0))[..., :, None] * Vt  # (..., k, n)
-    mx = np.max(np.abs(phi), axis=-1)
-    phi = phi * np.minimum(1.0, gamma / np.where(mx > 0, mx, 1.0))[..., None]
-    L = np.sum(phi, axis=-2)
-    mx = np.max(np.abs(L), axis=-1, keepdims=True)
-    L = L * np.minimum(1.0, gamma_max / np.where(mx > 0, mx, 1.0))
-    return L, (s if want_sv else None)
+    phi = _clamp(phi, gamma)
+    return _clamp(np.sum(phi, axis=-2), gamma_max), (s if want_sv else None)
+
+
+def _clamp(L, cap):
+    """The lecture's 'if (max(L) > 2) L = 2 L / max(L)' on the last axis (``cap`` a number, or one per row).
+
+    >>> _clamp(np.array([0.5, -2.0]), 1.0)
+    array([ 0.25, -1.  ])
+    """
+    mx = np.abs(L).max(axis=-1)
+    over = mx > cap
+    if not over.any():
+        return L
+    return L * _col(_pick(over, cap / _pick(over, mx, 1.0), 1.0))
 
 
 # ---------------------------------------------------------------------------------------
-# The problem: residual and Jacobian of one or many targets
+# The problem: residual and Jacobian of one or many targets, and what the chain can reach
 # ---------------------------------------------------------------------------------------
 def _rotation_vector(R):
     """Batched axis-angle vector ``w`` with ``exp([w]) = R`` (R (..., 3, 3) rotations)."""
@@ -493,26 +440,41 @@ def _rotation_vector(R):
     return w
 
 
-_FACTS: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()
+def _reach(chain: Chain, link, limits: bool):
+    """``(r_min, r_max)``: every pose puts the end (or the point of ``link``) at a distance in that range of the base.
 
+    Each segment (joint ``j`` to joint ``j + 1``, the last one with the tip, the pulled link
+    cut at ``s``) is at most its link length plus the largest extension of a prismatic joint
+    (infinite without limits), which bounds the distance by the triangle inequality. When
+    every moving joint is revolute the segments have fixed lengths, and the end cannot come
+    closer to the base than the longest one folded back over all the others.
 
-def _chain_facts(chain):
-    """What the loop needs to know of a chain (chains are immutable: computed once per chain)."""
-    facts = _FACTS.get(chain)
-    if facts is None:
-        lim = chain.limits
-        facts = (
-            lim[:, 0], lim[:, 1], bool(np.any(np.isfinite(lim))), all(j.is_revolute for j in chain.joints),
-            [float(np.sign(j.axis[2])) for j in chain.joints],  # 2D: +1 about +z, -1 about -z
-        )
-        _FACTS[chain] = facts
-    return facts
+    >>> from course import planar_chain
+    >>> _reach(planar_chain([1.0, 0.25]), None, True)
+    (0.75, 1.25)
+    """
+    d = chain.dim
+    last = chain.n - 1 if link is None else link[0]
+    lengths = chain.lengths[: last + 1]
+    seg = lengths.copy()
+    if last == chain.n - 1:  # the tip rides on the last link: the last segment is that link plus M0
+        seg[-1] = np.hypot(lengths[-1] + chain.tip[0, d], np.linalg.norm(chain.tip[1:d, d]))
+    revolute = chain.revolute[: last + 1]
+    lo, hi = chain.limits[: last + 1].T
+    ext = np.where(revolute, 0.0, np.maximum(np.abs(lo), np.abs(hi)) if limits else np.inf)
+    bound = np.where(revolute, seg, seg + ext)
+    if link is not None:
+        bound[-1] *= link[1]
+        seg[-1] *= link[1]
+    r_max = float(bound.sum())
+    r_min = max(0.0, 2.0 * float(seg.max()) - float(seg.sum())) if revolute.all() else 0.0
+    return r_min, r_max
 
 
 class _Problem:
-    """Targets (B, d) of one chain, with the optional link point and orientation."""
+    """Targets (B, d) of one chain, with the optional link point and orientation, and the loop's scales."""
 
-    def __init__(self, chain: Chain, target, link, orientation, orientation_weight):
+    def __init__(self, chain: Chain, target, link, orientation, orientation_weight, limits: bool):
         self.chain = chain
         self.n = chain.n
         self.dim = chain.dim
@@ -523,30 +485,47 @@ class _Problem:
         d = chain.dim
         self.m = d + (0 if orientation is None else (1 if d == 2 else 3))
         self.blocks = (slice(0, d),) if orientation is None else (slice(0, d), slice(d, self.m))
-        self.lo, self.hi, self.has_limits, self.all_revolute, self.sign = _chain_facts(chain)
+        self.use_limits = limits
+        self.has_limits = limits and chain.has_limits
+        self.lo, self.hi = chain.limits[:, 0], chain.limits[:, 1]
+        self.plain = link is None and orientation is None
         if orientation is not None and d == 2:
             self._Jw = orientation_weight * chain.angular_jacobian(np.zeros(chain.n))  # (1, n), constant in 2D
 
-    def point_and_jacobian(self, Q):
-        if self.link is None:
-            return self.chain.end_point_and_jacobian(Q)
-        return self.chain.point_and_jacobian_at(Q, self.link[0], self.link[1])
+    @property
+    def joint_scale(self) -> np.ndarray:
+        """``(n,)`` the size of a unit move of each joint: 1 radian, a prismatic joint's range (or the chain's size)."""
+        chain = self.chain
+        span = self.hi - self.lo
+        size = float(chain.lengths.sum() + np.linalg.norm(chain.tip[: self.dim, self.dim])) or 1.0
+        return np.where(chain.revolute, 1.0, np.where(np.isfinite(span) & (span > 0), span, size))
 
-    def evaluate1(self, q):
-        """``evaluate`` for one pose ``q (n,)``: ``E (m,)``, ``J (m, n)``."""
-        if self.link is None and self.orientation is None:
-            p, J = self.chain.end_point_and_jacobian(q)
-            return self.target[0] - p, J
-        E, J = self.evaluate(q[None])
-        return E[0], J[0]
+    def beyond(self, rows, tol):
+        """``(k,)`` bool: no pose brings the target of each of ``rows`` within ``tol`` (see :func:`_reach`)."""
+        r_min, r_max = _reach(self.chain, self.link, self.use_limits)
+        dist = np.linalg.norm(self.target[rows] - self.chain.base[: self.dim, self.dim], axis=-1)
+        return (dist - r_max >= tol) | (r_min - dist >= tol)
 
     def evaluate(self, Q, rows=None):
-        """Residual ``E (b, m)`` and Jacobian ``J (b, m, n)`` at ``Q (b, n)`` for target rows ``rows``."""
-        p, J = self.point_and_jacobian(Q)
+        """Residual ``E (b, m)`` and Jacobian ``J (b, m, n)`` at ``Q (b, n)`` for target rows ``rows``.
+
+        One pose ``q (n,)`` (of the first target) gives ``E (m,)`` and ``J (m, n)``.
+        """
+        if Q.ndim == 1:
+            if self.plain:  # the chain's single-pose kernels
+                p, J = self.chain.end_point_and_jacobian(Q)
+                return self.target[0] - p, J
+            E, J = self.evaluate(Q[None], rows)
+            return E[0], J[0]
         T = self.target if rows is None else self.target[rows]
+        if self.plain:
+            p, J = self.chain.end_point_and_jacobian(Q)
+            return T - p, J
+        if self.link is not None:
+            p, J = self.chain.point_and_jacobian_at(Q, self.link[0], self.link[1])
+            return T - p, J
+        p, J = self.chain.end_point_and_jacobian(Q)
         E = T - p
-        if self.orientation is None:
-            return E, J
         goal = self.orientation if rows is None else self.orientation[rows]
         if self.dim == 2:
             Er = self.ow * wrap_angle(goal - self.chain.end_angle(Q))
@@ -567,18 +546,20 @@ def _rotate_about(v, w, c, s):
 
 
 def _ccd_planar_one(problem, q, t, last, max_step, limits):
-    """:func:`ccd_sweep` for one planar revolute chain, on Python complex numbers (the hot path)."""
+    """:func:`ccd_sweep` for one pose of a planar revolute chain, on Python complex numbers (the hot path).
+
+    The same update as the vector form of :func:`ccd_sweep` (tested against it).
+    """
     chain = problem.chain
+    xy = chain.joint_positions(q)  # (n+1, 2), the last one the end point
     if problem.link is None:
-        xy = chain.joint_positions(q)  # (n+1, 2), the last one the end point
         e = complex(xy[-1, 0], xy[-1, 1])
     else:
-        xy = chain.joint_positions(q)
         pt = chain.point_on_link(q, last, problem.link[1])
         e = complex(pt[0], pt[1])
     pos = (xy[:, 0] + 1j * xy[:, 1]).tolist()
     tc = complex(t[0], t[1])
-    sign = problem.sign
+    sign = chain.signs.tolist()
     lo, hi = problem.lo, problem.hi
     L = [0.0] * len(q)
     for i in range(last, -1, -1):
@@ -586,10 +567,7 @@ def _ccd_planar_one(problem, q, t, last, max_step, limits):
         a = e - p
         b = tc - p
         delta = sign[i] * cmath.phase(b * a.conjugate()) if a != 0 and b != 0 else 0.0
-        if delta > max_step:
-            delta = max_step
-        elif delta < -max_step:
-            delta = -max_step
+        delta = min(max(delta, -max_step), max_step)
         if limits:
             qi = float(q[i])
             delta = min(max(qi + delta, lo[i]), hi[i]) - qi
@@ -619,48 +597,37 @@ def ccd_sweep(problem, Q, rows, *, max_step, limits):
     (True, True)
     """
     chain = problem.chain
-    n = problem.n
-    last = n - 1 if problem.link is None else problem.link[0]
+    last = problem.n - 1 if problem.link is None else problem.link[0]
     T = problem.target if rows is None else problem.target[rows]
-    if problem.dim == 2 and len(Q) == 1 and problem.all_revolute:
+    if problem.dim == 2 and len(Q) == 1 and chain.all_revolute:
         return _ccd_planar_one(problem, Q[0], T[0], last, max_step, limits)[None]
     F = chain.frames(Q)  # (b, n+1, d+1, d+1), frame of each joint before its motion
     d = problem.dim
     if problem.link is None:
         e = F[:, -1, :d, d].copy()
     else:
-        e = problem.point_and_jacobian(Q)[0].copy()
+        e = chain.point_on_link(Q, problem.link[0], problem.link[1]).copy()
     L = np.zeros_like(Q)
     rev = chain.revolute
-    axes = np.array([j.axis for j in chain.joints])
+    axes = chain.axes
+    sign = chain.signs if d == 2 else None
     lo, hi = problem.lo, problem.hi
     for i in range(last, -1, -1):
         p = F[:, i, :d, d]
-        Rw = F[:, i, :3, :3] if d == 3 else None
-        if d == 2:
-            w = np.broadcast_to(axes[i], (len(Q), 3)) if rev[i] else None
+        a = e - p
+        b = T - p
+        if rev[i] and d == 2:
+            delta = sign[i] * np.arctan2(a[:, 0] * b[:, 1] - a[:, 1] * b[:, 0], a[:, 0] * b[:, 0] + a[:, 1] * b[:, 1])
+        elif rev[i]:
+            w = F[:, i, :3, :3] @ axes[i]
+            a = a - w * np.sum(w * a, -1, keepdims=True)
+            b = b - w * np.sum(w * b, -1, keepdims=True)
+            delta = np.arctan2(np.sum(w * np.cross(a, b), -1), np.sum(a * b, -1))
         else:
-            w = Rw @ axes[i]
-        if rev[i]:
-            if d == 2:
-                sgn = np.sign(axes[i][2])
-                a = e - p
-                b = T - p
-                delta = sgn * np.arctan2(a[:, 0] * b[:, 1] - a[:, 1] * b[:, 0], a[:, 0] * b[:, 0] + a[:, 1] * b[:, 1])
-            else:
-                a = e - p
-                b = T - p
-                a = a - w * np.sum(w * a, -1, keepdims=True)
-                b = b - w * np.sum(w * b, -1, keepdims=True)
-                delta = np.arctan2(np.sum(w * np.cross(a, b), -1), np.sum(a * b, -1))
-        else:
-            if d == 2:
-                ang = np.arctan2(F[:, i, 1, 0], F[:, i, 0, 0])
-                c, s = np.cos(ang), np.sin(ang)
-                w = np.stack([c * axes[i][0] - s * axes[i][1], s * axes[i][0] + c * axes[i][1]], -1)
-            delta = np.sum(w[:, :d] * (T - e), -1)
+            w = F[:, i, :d, :d] @ axes[i][:d]  # the prismatic axis in the world
+            delta = np.sum(w * (T - e), -1)
             if problem.link is not None and i == last:
-                delta = delta / max(problem.link[1], 1e-12) if problem.link[1] > 0 else 0.0 * delta
+                delta = delta / problem.link[1] if problem.link[1] > 0 else 0.0 * delta
         delta = np.clip(delta, -max_step, max_step)
         if limits:
             delta = np.clip(Q[:, i] + delta, lo[i], hi[i]) - Q[:, i]
@@ -670,13 +637,12 @@ def ccd_sweep(problem, Q, rows, *, max_step, limits):
             c, s = np.cos(delta), np.sin(delta)
             r = e - p
             if d == 2:
-                sg = np.sign(axes[i][2])
-                e = p + np.stack([c * r[:, 0] - sg * s * r[:, 1], sg * s * r[:, 0] + c * r[:, 1]], -1)
+                e = p + np.stack([c * r[:, 0] - sign[i] * s * r[:, 1], sign[i] * s * r[:, 0] + c * r[:, 1]], -1)
             else:
                 e = p + _rotate_about(r, w, c, s)
         else:
             scale = problem.link[1] if (problem.link is not None and i == last) else 1.0
-            e = e + (scale * delta)[:, None] * w[:, :d]
+            e = e + (scale * delta)[:, None] * w
     return L
 
 
@@ -700,12 +666,11 @@ def fabrik_sweep(problem, Q, rows, *, max_step, limits):
     (True, True)
     """
     chain = problem.chain
-    n = problem.n
-    last = n - 1 if problem.link is None else problem.link[0]
+    last = problem.n - 1 if problem.link is None else problem.link[0]
     T = problem.target if rows is None else problem.target[rows]
     t = T[:, 0] + 1j * T[:, 1]
-    sign = np.array([j.axis[2] for j in chain.joints])
-    base_angle = np.arctan2(chain.base[1, 0], chain.base[0, 0])
+    sign = chain.signs
+    base_angle = chain.base_angle
     theta = base_angle + np.cumsum(Q * sign, axis=1)  # orientation of each link
     xy = chain.joint_positions(Q)  # (b, n+1, 2), the last one the end point (with the tip)
     pts = xy[..., 0] + 1j * xy[..., 1]
@@ -755,8 +720,9 @@ class Method:
     ``kind`` is ``"jacobian"`` (``step(J, E, rcond=..., want_sv=..., **options) -> (L, s)``,
     limits by zeroed columns in the shared loop) or ``"sweep"``
     (``step(problem, Q, rows, max_step=..., limits=...) -> L``, limits inside the sweep).
-    Calling a method solves: ``METHODS["dls"](chain, target, q0)`` is
-    ``solve(chain, target, q0, method="dls")``.
+    ``options`` maps each option's name to what it must be (``"positive"`` or
+    ``"nonnegative"``, a finite number). Calling a method solves:
+    ``METHODS["dls"](chain, target, q0)`` is ``solve(chain, target, q0, method="dls")``.
 
     >>> METHODS["dls"].description
     'Damped least squares (Levenberg-Marquardt), lambda^2 = |E|^2/2 + 1e-6'
@@ -770,16 +736,27 @@ class Method:
     step: object
     kind: str = "jacobian"
     max_iter: int = 500
-    options: tuple = ()
+    options: dict | tuple = ()
     orientation: bool = True
     preference: bool = True
     clamped: bool = True
 
     def __post_init__(self):
         object.__setattr__(self, "__doc__", self.description)  # one line, for comparison tables
+        if not isinstance(self.options, dict):
+            object.__setattr__(self, "options", dict.fromkeys(self.options, "finite"))
 
     def __call__(self, chain, target, q0, **kwargs) -> IKResult:
         return solve(chain, target, q0, method=self.name, **kwargs)
+
+    def check_options(self, options: dict) -> dict:
+        """The options as floats, each checked; a TypeError names an unknown one."""
+        unknown = sorted(set(options) - set(self.options))
+        if unknown:
+            raise TypeError(f"unknown option(s) {unknown} for method {self.name!r}; "
+                            f"its options are {list(self.options) or 'none'}")
+        return {k: as_scalar(v, k, positive=self.options[k] == "positive",
+                             nonnegative=self.options[k] == "nonnegative") for k, v in options.items()}
 
 
 METHODS = {
@@ -790,90 +767,194 @@ METHODS = {
     "ccd": Method("ccd", "Cyclic coordinate descent: one joint at a time, analytic 1D optimum", ccd_sweep,
                   kind="sweep", max_iter=2000, orientation=False, preference=False),
     "dls": Method("dls", "Damped least squares (Levenberg-Marquardt), lambda^2 = |E|^2/2 + 1e-6", dls_step,
-                  max_iter=1000, options=("damping", "min_damping")),
+                  max_iter=1000, options={"damping": "nonnegative", "min_damping": "positive"}),
     "sdls": Method("sdls", "Selectively damped least squares (Buss & Kim 2005): damping per singular direction",
-                   sdls_step, max_iter=1000, options=("gamma_max",)),
+                   sdls_step, max_iter=1000, options={"gamma_max": "positive"}),
     "fabrik": Method("fabrik", "FABRIK (Aristidou & Lasenby 2011): forward and backward reaching on positions",
                      fabrik_sweep, kind="sweep", max_iter=1000, orientation=False, preference=False, clamped=False),
 }
 
 
 # ---------------------------------------------------------------------------------------
-# The shared loop (batched: every array has the batch first; solve() runs it with B = 1)
+# The loop. Its state is batch first, (b, ...) for the b rows still running; each phase
+# runs one pose (b == 1) as 1-D arrays and numpy scalars, on the same lines of code.
 # ---------------------------------------------------------------------------------------
-@dataclass
 class _Settings:
-    tol: float
-    max_iter: int
-    max_step: float
-    rcond: float
-    limits: bool
-    q_pref: np.ndarray | None  # (B, n) or None
-    weights: np.ndarray | None  # (n,)
-    options: dict
-    record: bool
-    perturbation: float
-    max_perturbations: int
-    patience: int
-    progress_rtol: float
-    max_halvings: int
-    unreachable_rtol: float
-    step_atol: float
+    """The loop's settings, checked (a plain class: it is made at every solve)."""
+
+    __slots__ = ("tol", "max_iter", "max_step", "rcond", "q_pref", "weights", "options", "perturbation",
+                 "max_perturbations", "patience", "progress_rtol", "max_halvings", "minimum_rtol")
+
+    def __init__(self, tol, max_iter, max_step, rcond, q_pref, weights, options, loop):
+        self.tol, self.max_iter, self.max_step, self.rcond = tol, max_iter, max_step, rcond
+        self.q_pref, self.weights, self.options = q_pref, weights, options
+        self.perturbation, self.max_perturbations, self.patience, self.progress_rtol, self.max_halvings, \
+            self.minimum_rtol = loop
 
 
-def _clamp(L, max_step):
-    """The lecture's 'if (max(L) > 2) L = 2 L / max(L)', per row (``max_step`` a number or one per row)."""
-    if np.ndim(max_step) == 0:
-        if not np.isfinite(max_step):
-            return L
-        cap = max_step
-    else:
-        cap = max_step[:, None]
-    mx = np.max(np.abs(L), axis=-1, keepdims=True)
-    return L * np.minimum(1.0, cap / np.where(mx > 0, mx, 1.0))
+def _where_above(a, b, factor=1.0):
+    """Where ``a > factor * b``: None when nowhere, else a mask (or True for one pose, where ``b`` is a float).
 
-
-def _propose(method, problem, cfg, Q, E, J, rows, want_sv, cap):
-    """The step L of every row, clamped and honouring the limits.
-
-    Returns ``(L, locked mask or None, singular values or None, L without the preference term or None)``.
+    ``b`` is the errors of the running rows, ``(k,)``, or one float; ``a`` alike, or a float.
     """
-    has_limits = cfg.limits and problem.has_limits
-    if method.kind == "sweep":
-        L = method.step(problem, Q, rows, max_step=cfg.max_step, limits=has_limits)
-        if method.clamped:
+    if isinstance(b, float):
+        return True if a > factor * b else None
+    mask = a > factor * b
+    return mask if mask.any() else None
+
+
+def _lift(x):
+    """One pose's value as a batch of one (floats become ``(1,)`` arrays); None stays None."""
+    if x is None:
+        return None
+    return np.array([x]) if isinstance(x, (float, bool)) else x[None]
+
+
+def _lower(x):
+    """The inverse of :func:`_lift`: a batch of one as one pose's value."""
+    if x is None:
+        return None
+    return float(x[0]) if x.ndim == 1 and x.dtype == float else x[0]
+
+
+def _dot(a, b):
+    """Row-wise dot products of ``(..., n)`` arrays."""
+    return a @ b if a.ndim == 1 else np.einsum("...n,...n->...", a, b)
+
+
+def _norms(E):
+    """``|E|`` of each row of ``E (b, m)``, or of one pose's ``E (m,)`` (a float)."""
+    if E.ndim == 1:
+        return math.sqrt(E @ E)
+    return np.sqrt(np.einsum("ij,ij->i", E, E))
+
+
+_FIRST_ROW = np.zeros(1, dtype=int)
+_FIRST_ROW.setflags(write=False)
+
+
+class _Rows:
+    """The rows still running: their indices among the targets and their state; finished rows leave.
+
+    For a single target (``one``) the state is one pose's: ``q (n,)``, ``E (m,)``,
+    ``J (m, n)``, ``err`` a float, ``cap`` a float: the hot phases run on it as fast as a
+    loop written for one pose. For a batch, every field has the batch first. The trust
+    region (``cap``, ``L_prev``), the probe counts and the progress windows are made when
+    first needed.
+    """
+
+    _FIELDS = ("idx", "q", "E", "J", "err", "err0", "cap", "L_prev", "probes", "win_k", "win_err")
+
+    def __init__(self, problem, Q0, cfg, clamps):
+        B = len(Q0)
+        self.one = B == 1
+        self.idx = _FIRST_ROW if self.one else np.arange(B)
+        self.whole = True  # idx is every target, in order
+        self.q = Q0[0] if self.one else Q0  # never written: every step makes new arrays
+        self.E, self.J = problem.evaluate(self.q)
+        self.err = self.err0 = _norms(self.E)
+        self.cap = self.L_prev = None  # the trust region: each row's step cap, and its last step
+        if clamps:
+            self.cap = cfg.max_step if self.one else np.full(B, cfg.max_step)
+            self.L_prev = np.zeros_like(self.q)
+        self.probes = self.win_k = self.win_err = None
+
+    @property
+    def targets(self):
+        """The target rows of the running rows (None when they are all the targets, in order)."""
+        return None if self.whole else self.idx
+
+    def q_pref(self, cfg):
+        if cfg.q_pref is None or len(cfg.q_pref) == 1:
+            return cfg.q_pref
+        return cfg.q_pref[self.idx]
+
+    def windows(self):
+        """The progress windows: the iteration each started at, and the error then (at first, the start's)."""
+        if self.win_k is None:
+            self.win_k, self.win_err = np.zeros(len(self.idx), dtype=int), np.array(self.err0, ndmin=1)
+        return self.win_k, self.win_err
+
+    def probe_counts(self):
+        if self.probes is None:
+            self.probes = np.zeros(len(self.idx), dtype=int)
+        return self.probes
+
+    def lifted(self):
+        """These rows as a batch (a single pose lifted to a batch of one), for the phases written on batches.
+
+        The probe counts and the windows are shared with ``self``.
+        """
+        if not self.one:
+            return self
+        view = object.__new__(_Rows)
+        view.one, view.idx, view.whole = False, self.idx, True
+        view.q, view.E, view.J, view.err, view.err0 = _lift(self.q), _lift(self.E), _lift(self.J), \
+            _lift(self.err), _lift(self.err0)
+        view.cap, view.L_prev = _lift(self.cap), _lift(self.L_prev)
+        view.probes = self.probe_counts()
+        view.win_k, view.win_err = self.windows()
+        return view
+
+    def keep(self, mask):
+        """Keep the rows of ``mask`` (the others have finished)."""
+        for name in self._FIELDS:
+            value = getattr(self, name)
+            if value is not None:
+                setattr(self, name, value[mask])
+        self.whole = False
+
+
+def _propose(method, problem, cfg, rows, record, clamps):
+    """The step of every running row: the method's, with the preference, the limits, the clamp and the trust region.
+
+    Returns ``(L, new caps or None, locked joints or None, singular values or None, L without the preference or None)``.
+    """
+    q = rows.q
+    cap = rows.cap if clamps else math.inf
+    has_limits = problem.has_limits
+    L_task = locked = s = None
+    if method.kind == "sweep":  # sweeps work on batches
+        L = method.step(problem, _lift(q) if rows.one else q, rows.targets, max_step=cfg.max_step, limits=has_limits)
+        L = L[0] if rows.one else L
+        if clamps:
             L = _clamp(L, cap)
-        locked = None
-        if has_limits:
-            qn = Q + L
-            locked = (qn <= problem.lo) | (qn >= problem.hi)
-        return L, locked, None, None
-    n = problem.n
-    step = method.step
-    opts = cfg.options
+        if has_limits and record:  # for the history: which joints sit on a limit
+            locked = (q + L <= problem.lo) | (q + L >= problem.hi)
+    else:
+        L, locked, s, L_task = _jacobian_step(method, problem, cfg, q, rows.E, rows.J, cap, rows.q_pref(cfg),
+                                              record, clamps)
+    if not clamps:
+        return L, None, locked, s, L_task
+    L, cap = _trust_region(L, rows.L_prev, cap, cfg.max_step)
+    return L, cap, locked, s, (None if L_task is None else _clamp(L_task, cap))
+
+
+def _jacobian_step(method, problem, cfg, q, E, J, cap, q_pref, record, clamps):
+    """``L`` of a Jacobian method for one pose (1-D) or a batch, with the preference, the limits and the clamp."""
+    want_sv = record and method.kind == "jacobian"
+    has_limits = problem.has_limits
+    if q_pref is None and not has_limits:  # the common case: the first pass of the loop below is the last
+        L, s = method.step(J, E, rcond=cfg.rcond, want_sv=want_sv, **cfg.options)
+        return (_clamp(L, cap) if clamps else L), None, s, None
     C = None
-    if cfg.q_pref is not None:
-        qp = cfg.q_pref if rows is None or cfg.q_pref.shape[0] == 1 else cfg.q_pref[rows]
-        C = cfg.weights * (Q - qp)  # lecture: C_i = w_i (Q_i - Qpref_i)
-    free = None
-    Lfix = None
-    Ef = E
-    Jf = J
-    s = None
-    L_task = None
-    for _ in range(n + 1):
-        L, s = step(Jf, Ef, rcond=cfg.rcond, want_sv=want_sv, **opts)
+    if q_pref is not None:
+        C = cfg.weights * (q - (q_pref[0] if len(q_pref) == 1 else q_pref))  # lecture: C_i = w_i (Q_i - Qpref_i)
+    free = Lfix = L_task = None
+    Ef, Jf = E, J
+    for _ in range(problem.n + 1):
+        L, s = method.step(Jf, Ef, rcond=cfg.rcond, want_sv=want_sv, **cfg.options)
         if C is not None:
             L_task = L if free is None else np.where(free, L, Lfix)
-            Cf = C if free is None else np.where(free, C, 0.0)
             # lecture: L = J+ E + (J+ J - I) C, the change C projected on the null space of J
-            L = L + _pinv_apply(Jf, _J_x(Jf, Cf), cfg.rcond)[0] - Cf
+            L = L + _null_space_apply(Jf, C if free is None else np.where(free, C, 0.0), cfg.rcond)
         if free is not None:
             L = np.where(free, L, Lfix)
-        L = _clamp(L, cap)
+        if clamps:
+            L = _clamp(L, cap)
         if not has_limits:
             break
-        qn = Q + L
+        qn = q + L
         over = qn > problem.hi
         under = qn < problem.lo
         viol = over | under
@@ -886,326 +967,242 @@ def _propose(method, problem, cfg, Q, E, J, rows, want_sv, cap):
         if free is None:
             free = np.ones_like(viol)
             Lfix = np.zeros_like(L)
-        Lfix = np.where(over, problem.hi - Q, np.where(under, problem.lo - Q, Lfix))
+        Lfix = np.where(over, problem.hi - q, np.where(under, problem.lo - q, Lfix))
         free = free & ~viol
-        Jf = J * free[:, None, :]
-        Ef = E - _J_x(J, Lfix)
-    locked = None if free is None else ~free
-    return L, locked, s, (None if L_task is None else _clamp(L_task, cap))
+        Jf = J * free[..., None, :]
+        Ef = E - _matvec(J, Lfix)
+    return L, (None if free is None else ~free), s, L_task
+
+
+def _trust_region(L, L_prev, cap, max_step):
+    """No oscillation: a step reversing the previous one (cosine < -1/2) halves the row's cap; others let it double.
+
+    >>> _trust_region(np.array([-0.02, 0.0]), np.array([0.03, 0.0]), 0.03, 0.03)
+    (array([-0.01,  0.  ]), np.float64(0.01))
+    """
+    dot = _dot(L, L_prev)
+    rev = dot < 0.0
+    if rev.any():
+        rev = rev & (dot * dot > 0.25 * _dot(L, L) * _dot(L_prev, L_prev))
+    if not rev.any():
+        return L, (min(max_step, 2.0 * cap) if isinstance(cap, float) else np.minimum(max_step, 2.0 * cap))
+    cap = _pick(rev, 0.5 * np.minimum(cap, np.abs(L).max(axis=-1)), np.minimum(max_step, 2.0 * cap))
+    return _clamp(L, cap), cap
+
+
+def _try(problem, q, L, targets):
+    """The pose ``q + L`` (inside the limits), its residual, Jacobian and error."""
+    qn = q + L
+    if problem.has_limits:
+        qn = np.minimum(np.maximum(qn, problem.lo), problem.hi)
+    E, J = problem.evaluate(qn, targets)
+    return qn, E, J, _norms(E)
+
+
+def _backtrack(problem, cfg, rows, L, L_task, qn, En, Jn, errn):
+    """Monotone error: halve the steps that increase ``|E|`` (the preference term goes first), in place."""
+    worse = errn > rows.err
+    dropped = np.zeros(len(L), dtype=bool)
+    for _ in range(cfg.max_halvings):
+        w = np.flatnonzero(worse)
+        if not w.size:
+            break
+        if L_task is not None:
+            L[w] = np.where(dropped[w, None], 0.5 * L[w], L_task[w])
+            dropped[w] = True
+        else:
+            L[w] *= 0.5
+        qn[w], En[w], Jn[w], errn[w] = _try(problem, rows.q[w], L[w], rows.idx[w])
+        worse[w] = errn[w] > rows.err[w]
+
+
+def _check_windows(rows, k, cfg):
+    """Slow progress: rows whose error fell by less than ``progress_rtol`` over the last ``patience`` iterations.
+
+    The windows that are due and made progress start again at ``k``. Returns the slow rows
+    (a mask, or None) and the next iteration at which a window is due.
+    """
+    win_k, win_err = rows.windows()
+    due = k - win_k >= cfg.patience
+    slow = due & (rows.err > (1.0 - cfg.progress_rtol) * win_err)
+    fresh = due & ~slow
+    win_k[fresh] = k
+    win_err[:] = np.where(fresh, rows.err, win_err)
+    return (slow if slow.any() else None), int(win_k.min()) + cfg.patience
 
 
 def _projected_gradient_small(problem, cfg, Q, E, J, err):
-    """True where ``J^T E`` restricted to the motions the limits allow is below unreachable_rtol |J| |E|."""
-    g = _Jt_y(J, E)  # descent direction of |E|^2 / 2
-    if cfg.limits and problem.has_limits:
+    """True where ``J^T E``, restricted to the motions the limits allow, is below ``minimum_rtol |J| |E|``."""
+    g = np.einsum("bmn,bm->bn", J, E)  # descent direction of |E|^2 / 2
+    if problem.has_limits:
         blocked = ((Q <= problem.lo) & (g < 0)) | ((Q >= problem.hi) & (g > 0))
         g = np.where(blocked, 0.0, g)
-    scale = np.linalg.norm(J, axis=(-2, -1)) * err
-    return np.linalg.norm(g, axis=-1) <= cfg.unreachable_rtol * scale + 1e-300
+    return np.linalg.norm(g, axis=-1) <= cfg.minimum_rtol * np.linalg.norm(J, axis=(-2, -1)) * err
 
 
-def _most_negative_curvature(problem, q, rows, h: float = 1e-5):
-    """Unit direction ``(k, n)`` of most negative curvature of ``|E|^2 / 2`` at each pose, or 0 where none.
+def _most_negative_curvature(problem, q, rows, scale, h: float = 1e-5):
+    """Unit direction ``(k, n)`` (in units of ``scale``) of most negative curvature of ``|E|^2 / 2``, or 0 where none.
 
-    The Hessian is the central difference of the gradient ``-J^T E`` (``2n`` evaluations a pose).
+    The Hessian in the scaled coordinates ``u = q / scale`` is the central difference of the
+    gradient ``-scale * J^T E`` (``2n`` evaluations a pose).
     """
     k, n = q.shape
-    steps = np.concatenate([np.eye(n) * h, -np.eye(n) * h])  # (2n, n)
+    steps = np.concatenate([np.eye(n), -np.eye(n)]) * (h * scale)  # (2n, n)
     P = (q[:, None, :] + steps[None]).reshape(-1, n)
     E, J = problem.evaluate(P, np.repeat(rows, 2 * n))
-    G = -np.einsum("bmn,bm->bn", J, E).reshape(k, 2, n, n)  # gradient at q + h e_i and q - h e_i
+    G = -(scale * np.einsum("bmn,bm->bn", J, E)).reshape(k, 2, n, n)  # gradient at q + h e_i and q - h e_i
     H = (G[:, 0] - G[:, 1]) / (2.0 * h)
     w, V = np.linalg.eigh(0.5 * (H + np.swapaxes(H, 1, 2)))
-    scale = np.maximum(np.abs(w).max(axis=1), 1e-300)
-    has = w[:, 0] < -1e-6 * scale
+    top = np.maximum(np.abs(w).max(axis=1), np.finfo(float).tiny)
+    has = w[:, 0] < -1e-6 * top
     return np.where(has[:, None], V[:, :, 0], 0.0)
 
 
 def _probe(problem, cfg, q, err, rows):
     """Look around stalled poses: ``q +- delta e_i`` for every joint, and ``q +- delta v`` along the most
-    negative curvature, for ``delta`` in (perturbation, perturbation/10).
+    negative curvature, for ``delta`` in (perturbation, perturbation/10) times the joint's scale.
 
     ``q (k, n)`` with errors ``err (k,)`` for target rows ``rows (k,)``. Returns the best
     probe of each row ``(q, E, J, err)`` and whether it is better than the row's pose.
     """
     k, n = q.shape
-    d = cfg.perturbation
-    axes = np.concatenate([np.eye(n) * d, -np.eye(n) * d, np.eye(n) * (0.1 * d), -np.eye(n) * (0.1 * d)])
-    v = _most_negative_curvature(problem, q, rows)  # (k, n), zero where there is none
-    bent = np.stack([v * d, -v * d, v * (0.1 * d), -v * (0.1 * d)], axis=1)  # (k, 4, n)
+    scale = problem.joint_scale
+    d = cfg.perturbation * scale
+    axes = np.concatenate([np.diag(d), -np.diag(d), np.diag(0.1 * d), -np.diag(0.1 * d)])
+    v = _most_negative_curvature(problem, q, rows, scale) * d  # (k, n), zero where there is none
+    bent = np.stack([v, -v, 0.1 * v, -0.1 * v], axis=1)  # (k, 4, n)
     moves = np.concatenate([np.broadcast_to(axes, (k,) + axes.shape), bent], axis=1)  # (k, 4n + 4, n)
     P = (q[:, None, :] + moves).reshape(-1, n)
-    if cfg.limits and problem.has_limits:
+    if problem.has_limits:
         P = np.clip(P, problem.lo, problem.hi)
     Ep, Jp = problem.evaluate(P, np.repeat(rows, moves.shape[1]))
-    ep = np.sqrt(np.sum(Ep * Ep, axis=1)).reshape(k, moves.shape[1])
+    ep = _norms(Ep).reshape(k, moves.shape[1])
     best = np.argmin(ep, axis=1)
     pick = np.arange(k) * moves.shape[1] + best
     be = ep[np.arange(k), best]
-    return P[pick], Ep[pick], Jp[pick], be, be < err * (1.0 - 1e-12)
+    return P[pick], Ep[pick], Jp[pick], be, be < err * (1.0 - NOISE_RTOL)
 
 
-def _run_one(method, problem, q0, cfg):
-    """The shared loop for one target, the one :func:`solve` runs; returns (q, err, iterations, reason, history).
+def _on_stall(problem, cfg, rows, stall, k, L, cap, qn, En, Jn, errn):
+    """Probe around the stalled rows: move those with a better probe there (in place); the others give up.
 
-    The same policy as the batched twin :func:`_run` (used by :func:`solve_many`), written on
-    one pose with Python floats where it matters: this is the hot path of interactive use.
+    Returns the rows that give up (positions among the running rows) and their codes:
+    ``_LOCAL_MINIMUM`` (to be told apart from ``_OUT_OF_REACH`` at the end) or ``_STALLED``.
     """
-    n = problem.n
-    lo, hi = problem.lo, problem.hi
-    has_limits = cfg.limits and problem.has_limits
-    jacobian = method.kind == "jacobian"
-    simple = jacobian and not has_limits and cfg.q_pref is None
-    step, opts, rcond, want_sv = method.step, cfg.options, cfg.rcond, cfg.record
-    max_step, tol, patience = cfg.max_step, cfg.tol, cfg.patience
-    clamps = method.clamped and math.isfinite(max_step)
-    evaluate = problem.evaluate1
-    q = q0.copy()
-    E, J = evaluate(q)
-    err = math.sqrt(float(E @ E))
-    history = None
-    if cfg.record:
-        s0 = np.linalg.svd(J, compute_uv=False) if jacobian else None
-        history = [Step(q.copy(), err, np.zeros(n), (), s0)]
-    if err < tol:
-        return q, err, 0, _CONVERGED, history
-    best_q, best_err = q, err
-    win_err, win_k = err, 0
-    n_perturb = 0
-    cap = max_step
-    L_prev = None
-    reason = _MAX_ITER
-    iterations = 0
-    for k in range(cfg.max_iter):
-        locked = None
-        L_task = None
-        if simple:
-            L, s = step(J, E, rcond=rcond, want_sv=want_sv, **opts)
-            mx = float(np.abs(L).max())
-            if clamps and mx > cap:  # the lecture's 'if (max(L) > 2) L = 2 L / max(L)'
-                L = L * (cap / mx)
-                mx = cap
-        elif not jacobian:  # a sweep honours the limits itself
-            L = step(problem, q[None], None, max_step=max_step, limits=has_limits)[0]
-            s = None
-            mx = float(np.abs(L).max())
-            if clamps and mx > cap:
-                L = L * (cap / mx)
-                mx = cap
-            if has_limits and history is not None:
-                qn = q + L
-                locked = (qn <= lo) | (qn >= hi)
-        else:
-            L, lk, s, L_task = _propose(method, problem, cfg, q[None], E[None], J[None], None, want_sv,
-                                        np.array([cap]))
-            L = L[0]
-            L_task = None if L_task is None else L_task[0]
-            locked = None if lk is None else lk[0]
-            s = None if s is None else s[0]
-            mx = float(np.abs(L).max())
-        # no oscillation: a step reversing the previous one halves the step cap (see _run)
-        if clamps and L_prev is not None:
-            dot = float(L @ L_prev)
-            if dot < 0.0 and dot * dot > 0.25 * float(L @ L) * float(L_prev @ L_prev):
-                cap = 0.5 * min(cap, mx)
-                if mx > cap:
-                    L = L * (cap / mx)
-                    mx = cap
-            else:
-                cap = min(max_step, 2.0 * cap)
-        tiny = mx <= cfg.step_atol
-        slow = k - win_k >= patience and err > (1.0 - cfg.progress_rtol) * win_err
-        qn = q + L
-        if has_limits:
-            qn = np.clip(qn, lo, hi)
-        En, Jn = evaluate(qn)
-        errn = math.sqrt(float(En @ En))
-        worse = False
-        if not tiny:  # backtracking: halve a step that increases the error (see _run)
-            h = 0
-            while errn > err:
-                if h == cfg.max_halvings:
-                    worse = True
-                    break
-                # the preference term (second order in |E|) goes first, then the step is halved
-                L, L_task = (L_task, None) if L_task is not None else (L * 0.5, None)
-                qn = q + L
-                if has_limits:
-                    qn = np.clip(qn, lo, hi)
-                En, Jn = evaluate(qn)
-                errn = math.sqrt(float(En @ En))
-                h += 1
-        if tiny or worse or slow:  # a stall: probe the neighbourhood (see the module docstring)
-            qb, Eb, Jb, eb, better = _probe(problem, cfg, q[None], np.array([err]), np.zeros(1, dtype=int))
-            if better[0] and n_perturb < cfg.max_perturbations:
-                qn, En, Jn, errn = qb[0], Eb[0], Jb[0], float(eb[0])
-                L = qn - q
-                locked = None
-                n_perturb += 1
-                win_k, win_err = k + 1, errn
-                cap = max_step
-            else:
-                small = _projected_gradient_small(problem, cfg, q[None], E[None], J[None], np.array([err]))[0]
-                reason = _UNREACHABLE if (small and not better[0]) else _STALLED
-                break
-        q, E, J, err = qn, En, Jn, errn
-        L_prev = L
-        iterations = k + 1
-        if history is not None:
-            clamped = () if locked is None else tuple(int(i) for i in np.flatnonzero(locked))
-            history.append(Step(q.copy(), err, L.copy(), clamped, None if s is None else np.array(s)))
-        if err < best_err:
-            best_q, best_err = q, err
-        if k + 1 - win_k >= patience:
-            win_k, win_err = k + 1, err
-        if err < tol:
-            reason = _CONVERGED
-            break
-    if reason != _CONVERGED and best_err < err:
-        q, err = best_q, best_err
-    return q, err, iterations, reason, history
+    st = np.flatnonzero(stall)
+    qb, Eb, Jb, eb, better = _probe(problem, cfg, rows.q[st], rows.err[st], rows.idx[st])
+    probes = rows.probe_counts()
+    can = better & (probes[st] < cfg.max_perturbations)
+    moved = st[can]
+    if moved.size:
+        qn[moved], En[moved], Jn[moved], errn[moved] = qb[can], Eb[can], Jb[can], eb[can]
+        L[moved] = qn[moved] - rows.q[moved]
+        probes[moved] += 1
+        win_k, win_err = rows.windows()
+        win_k[moved] = k + 1  # a fresh start: a new progress window, and the full step cap again
+        win_err[moved] = errn[moved]
+        if cap is not None:
+            cap[moved] = cfg.max_step
+    quit = st[~can]
+    if not quit.size:
+        return None, None
+    small = _projected_gradient_small(problem, cfg, rows.q[quit], rows.E[quit], rows.J[quit], rows.err[quit])
+    codes = np.where(small & ~better[~can], _LOCAL_MINIMUM, _STALLED)
+    # they keep their pose: the failed step is not taken
+    qn[quit], En[quit], Jn[quit], errn[quit] = rows.q[quit], rows.E[quit], rows.J[quit], rows.err[quit]
+    L[quit] = 0.0
+    return quit, codes
 
 
-def _run(method, problem, Q0, cfg):
-    """The shared loop over a batch (for :func:`solve_many`): the rules of :func:`_run_one`, vectorised.
+def _when_stalled(problem, cfg, rows, k, slow, L, L_task, cap, qn, En, Jn, errn):
+    """The rows whose step made no progress: halve the steps that increased ``|E|``, then probe around the
+    rows still stalled (or slow), moving them to a better probe or letting them give up.
 
-    Only the rows still running are kept in the working arrays (they are compacted when
-    rows finish), so a finished row costs nothing. Returns (Q, err, iterations, reason codes).
+    Works on batch arrays (a single pose is lifted to a batch of one and back). Returns the
+    updated ``L, cap, qn, En, Jn, errn``, whether any row probed, and the rows that give up
+    with their codes (or None).
     """
-    B, n = Q0.shape
-    lo, hi = problem.lo, problem.hi
-    has_limits = cfg.limits and problem.has_limits
+    one = rows.one
+    batch = rows.lifted()
+    if one:
+        L, L_task, cap, qn, En, Jn, errn = (_lift(x) for x in (L, L_task, cap, qn, En, Jn, errn))
+    if (errn > batch.err).any():  # the error went up: halve
+        _backtrack(problem, cfg, batch, L, L_task, qn, En, Jn, errn)
+    stall = errn > batch.err * (1.0 - NOISE_RTOL)  # no progress beyond rounding, even after halving
+    if slow is not None:
+        stall |= slow
+    quit = codes = None
+    probed = bool(stall.any())
+    if probed:
+        cap = None if cap is None else cap.copy()
+        quit, codes = _on_stall(problem, cfg, batch, stall, k, L, cap, qn, En, Jn, errn)
+        if codes is not None and (codes == _LOCAL_MINIMUM).any():  # a minimum: out of reach if the chain proves it
+            minimum = np.flatnonzero(codes == _LOCAL_MINIMUM)
+            codes[minimum[problem.beyond(batch.idx[quit[minimum]], cfg.tol)]] = _OUT_OF_REACH
+    if one:
+        L, cap, qn, En, Jn, errn = (_lower(x) for x in (L, cap, qn, En, Jn, errn))
+    return L, cap, qn, En, Jn, errn, probed, quit, codes
+
+
+def _run(method, problem, Q0, cfg, on_step=None):
+    """The loop, for a batch of any size.
+
+    Every running row takes one step per iteration (so after ``k`` iterations each has taken
+    ``k`` steps); rows leave the working arrays when they converge or give up.
+    ``on_step(q, err, L, locked, singular_values)`` (one pose, B == 1) records the history.
+
+    Returns the finished rows in the order they finished, as a list of
+    ``(positions among the targets, q, err, iterations, reason codes)``.
+    """
+    tol = cfg.tol
     clamps = method.clamped and math.isfinite(cfg.max_step)
-    Q_out = Q0.copy()
-    err_out = np.zeros(B)
-    iters_out = np.zeros(B, dtype=int)
-    reason_out = np.full(B, _MAX_ITER)
-    q = Q0.copy()
-    e, jj = problem.evaluate(q)
-    er = np.sqrt(np.einsum("ij,ij->i", e, e))
-    idx = np.arange(B)  # the rows still running
-    whole = True  # idx is every row, in order
-    best_q, best_err = q.copy(), er.copy()
-    win_err, win_k = er.copy(), np.zeros(B, dtype=int)
-    n_perturb = np.zeros(B, dtype=int)
-    cap = np.full(B, cfg.max_step)
-    L_prev = np.zeros((B, n))
-    it = np.zeros(B, dtype=int)
-    code = np.full(B, _MAX_ITER)  # reason of the running rows once they finish
+    record = on_step is not None
+    rows = _Rows(problem, Q0, cfg, clamps)
+    finished = []
 
-    def settle(done):
-        """Write the finished rows out; return the mask of rows to keep."""
-        rows = idx[done]
-        conv = code[done] == _CONVERGED
-        use_best = ~conv & (best_err[done] < er[done])
-        Q_out[rows] = np.where(use_best[:, None], best_q[done], q[done])
-        err_out[rows] = np.where(use_best, best_err[done], er[done])
-        iters_out[rows] = it[done]
-        reason_out[rows] = code[done]
-        return ~done
+    def finish(done, codes, iterations):
+        if rows.one or done is True:  # every running row
+            finished.append((rows.idx, rows.q, rows.err, iterations, codes))
+            rows.idx = rows.idx[:0]
+        else:
+            finished.append((rows.idx[done], rows.q[done], rows.err[done], iterations, codes))
+            rows.keep(~done)
 
-    conv0 = er < cfg.tol
-    if conv0.any():
-        code[conv0] = _CONVERGED
-        keep = settle(conv0)
-        idx, q, e, jj, er = idx[keep], q[keep], e[keep], jj[keep], er[keep]
-        best_q, best_err, win_err, win_k = best_q[keep], best_err[keep], win_err[keep], win_k[keep]
-        n_perturb, cap, L_prev, it, code = n_perturb[keep], cap[keep], L_prev[keep], it[keep], code[keep]
-        whole = False
+    conv = _where_above(tol, rows.err)
+    if conv is not None:
+        finish(conv, _CONVERGED, 0)
+    next_window = cfg.patience
     for k in range(cfg.max_iter):
-        if idx.size == 0:
+        if not len(rows.idx):
             break
-        rows = None if whole else idx
-        L, _, _, L_task = _propose(method, problem, cfg, q, e, jj, rows, False, cap)
-        # ---- no oscillation: a step reversing the previous one halves the row's step cap (see _run_one)
-        mx = np.abs(L).max(axis=1)
-        cp = cap
+        slow = None
+        if k >= next_window:
+            slow, next_window = _check_windows(rows.lifted(), k, cfg)
+        L, cap, locked, s, L_task = _propose(method, problem, cfg, rows, record, clamps)
+        qn, En, Jn, errn = _try(problem, rows.q, L, rows.targets)
+        quit = None
+        if slow is not None or _where_above(errn, rows.err, 1.0 - NOISE_RTOL) is not None:
+            L, cap, qn, En, Jn, errn, probed, quit, codes = _when_stalled(problem, cfg, rows, k, slow, L, L_task,
+                                                                          cap, qn, En, Jn, errn)
+            if probed:
+                locked = s = None  # the step recorded is a move to a probe
+        rows.q, rows.E, rows.J, rows.err = qn, En, Jn, errn
         if clamps:
-            dot = np.einsum("ij,ij->i", L, L_prev)
-            rev = dot < 0.0
-            if rev.any():
-                rev &= dot * dot > 0.25 * np.einsum("ij,ij->i", L, L) * np.einsum("ij,ij->i", L_prev, L_prev)
-            if rev.any():
-                cp = np.where(rev, 0.5 * np.minimum(cap, mx), cap)
-                L[rev] = _clamp(L[rev], cp[rev])
-                mx = np.where(rev, np.minimum(mx, cp), mx)
-            cp = np.where(rev, cp, np.minimum(cfg.max_step, 2.0 * cp))
-        # ---- stall detection: a zero step, or no progress over the window
-        tiny = mx <= cfg.step_atol
-        slow = (k - win_k >= cfg.patience) & (er > (1.0 - cfg.progress_rtol) * win_err)
-        # ---- backtracking: halve steps that increase the error (the preference term goes first)
-        qn = q + L
-        if has_limits:
-            qn = np.clip(qn, lo, hi)
-        En, Jn = problem.evaluate(qn, rows)
-        errn = np.sqrt(np.einsum("ij,ij->i", En, En))
-        worse = (errn > er) & ~tiny
-        if worse.any():
-            dropped = np.zeros(len(L), dtype=bool)
-            for _ in range(cfg.max_halvings):
-                w = np.flatnonzero(worse)
-                if L_task is not None:
-                    L[w] = np.where(dropped[w, None], 0.5 * L[w], L_task[w])
-                    dropped[w] = True
-                else:
-                    L[w] *= 0.5
-                qw = q[w] + L[w]
-                if has_limits:
-                    qw = np.clip(qw, lo, hi)
-                Ew, Jw = problem.evaluate(qw, idx[w])
-                qn[w], En[w], Jn[w] = qw, Ew, Jw
-                errn[w] = np.sqrt(np.einsum("ij,ij->i", Ew, Ew))
-                worse[w] = errn[w] > er[w]
-                if not worse.any():
-                    break
-        stall = tiny | worse | slow
-        fin = None
-        if stall.any():  # probe the neighbourhood of the stalled rows (see the module docstring)
-            st = np.flatnonzero(stall)
-            qb, Eb, Jb, eb, better = _probe(problem, cfg, q[st], er[st], idx[st])
-            can = better & (n_perturb[st] < cfg.max_perturbations)
-            pr = st[can]  # move these to their best probe
-            if pr.size:
-                qn[pr], En[pr], Jn[pr], errn[pr] = qb[can], Eb[can], Jb[can], eb[can]
-                L[pr] = qn[pr] - q[pr]
-                n_perturb[pr] += 1
-                win_k[pr] = k + 1
-                win_err[pr] = errn[pr]
-                cp = cp.copy() if cp is cap else cp
-                cp[pr] = cfg.max_step  # a fresh start: the full step cap again
-            give_up = st[~can]  # keep their pose, do not apply the failed step
-            if give_up.size:
-                small = _projected_gradient_small(problem, cfg, q[give_up], e[give_up], jj[give_up], er[give_up])
-                code[give_up] = np.where(small & ~better[~can], _UNREACHABLE, _STALLED)
-                qn[give_up], En[give_up], Jn[give_up], errn[give_up] = q[give_up], e[give_up], jj[give_up], er[give_up]
-                L[give_up] = 0.0
-                it[give_up] -= 1  # the failed step is not taken
-                fin = np.zeros(len(L), dtype=bool)
-                fin[give_up] = True
-        # ---- apply
-        q, e, jj, er = qn, En, Jn, errn
-        it += 1
-        cap, L_prev = cp, L
-        better = er < best_err
-        if better.any():
-            best_err = np.where(better, er, best_err)
-            best_q[better] = q[better]
-        reset = (k + 1 - win_k >= cfg.patience) & ~slow
-        if reset.any():
-            win_k = np.where(reset, k + 1, win_k)
-            win_err = np.where(reset, er, win_err)
-        conv = er < cfg.tol
-        code[conv] = _CONVERGED
-        done = conv if fin is None else (conv | fin)
-        if done.any():
-            keep = settle(done)
-            idx, q, e, jj, er = idx[keep], q[keep], e[keep], jj[keep], er[keep]
-            best_q, best_err, win_err, win_k = best_q[keep], best_err[keep], win_err[keep], win_k[keep]
-            n_perturb, cap, L_prev, it, code = n_perturb[keep], cap[keep], L_prev[keep], it[keep], code[keep]
-            whole = False
-    if idx.size:  # still running at max_iter
-        settle(np.ones(idx.size, dtype=bool))
-    return Q_out, err_out, iters_out, reason_out
+            rows.cap, rows.L_prev = cap, L
+        if quit is not None:
+            gave_up = np.zeros(len(rows.idx), dtype=bool)
+            gave_up[quit] = True
+            finish(gave_up, codes, k)
+            if not len(rows.idx):
+                break
+        if record:
+            on_step(qn, errn, L, locked, s)
+        conv = _where_above(tol, rows.err)
+        if conv is not None:
+            finish(conv, _CONVERGED, k + 1)
+    if len(rows.idx):  # still running at max_iter
+        finish(True, _MAX_ITER, cfg.max_iter)
+    return finished
 
 
 # ---------------------------------------------------------------------------------------
@@ -1213,7 +1210,8 @@ def _run(method, problem, Q0, cfg):
 # ---------------------------------------------------------------------------------------
 def _vector(value, n, name):
     """A finite float vector of length n: arrays that already are one pass through without a copy (never written)."""
-    if type(value) is np.ndarray and value.dtype == np.float64 and value.shape == (n,) and math.isfinite(value.sum()):
+    if type(value) is np.ndarray and value.dtype == np.float64 and value.shape == (n,) and \
+            math.isfinite(value.dot(value)):
         return value
     return as_finite(value, name, shape=(n,))
 
@@ -1232,25 +1230,29 @@ def _check_int(value, name, minimum=0):
     return int(value)
 
 
-def _prepare(chain, method, *, tol, max_iter, max_step, rcond, limits, q_pref, weights, link, orientation,
-             orientation_weight, record, perturbation, max_perturbations, patience, progress_rtol,
-             max_halvings, unreachable_rtol, options, B, batch):
+#: loop options shared by solve and solve_many (keyword-only, with these defaults)
+LOOP_DEFAULTS = dict(
+    perturbation=float(np.deg2rad(10.0)), max_perturbations=5, patience=20, progress_rtol=1e-6,
+    max_halvings=10, minimum_rtol=1e-2,
+)
+
+
+def _prepare(chain, method, targets, *, tol, max_iter, max_step, rcond, limits, q_pref, weights, link, orientation,
+             orientation_weight, loop, options, batch):
+    """Check every argument but the starts; returns the method, the settings and the problem."""
     if not isinstance(chain, Chain):
         raise TypeError(f"chain must be a course.Chain, got {type(chain).__name__}")
     m = _get_method(method)
-    unknown = sorted(set(options) - set(m.options)) if options else None
-    if unknown:
-        raise TypeError(
-            f"unknown option(s) {unknown} for method {m.name!r}; its options are {list(m.options) or 'none'}"
-        )
+    options = m.check_options(options) if options else {}
+    B = len(targets)
     if not (type(tol) is float and 0.0 < tol < math.inf):  # the common case is checked cheaply
         tol = as_scalar(tol, "tol", positive=True)
     max_iter = m.max_iter if max_iter is None else _check_int(max_iter, "max_iter")
-    if type(max_step) is float and 0.0 < max_step < math.inf:
-        pass
-    elif max_step is None:
-        max_step = np.inf
-    else:
+    if max_step is None:
+        max_step = math.inf
+    elif not (type(max_step) is float and 0.0 < max_step < math.inf):
+        if isinstance(max_step, (str, bytes, complex, np.complexfloating)):
+            raise TypeError(f"max_step must be a number or None, got {max_step!r}")
         try:
             max_step = float(max_step)
         except (TypeError, ValueError) as exc:
@@ -1266,8 +1268,7 @@ def _prepare(chain, method, *, tol, max_iter, max_step, rcond, limits, q_pref, w
         if not m.preference:
             raise ValueError(f"q_pref is supported by methods {[k for k, v in METHODS.items() if v.preference]}, "
                              f"not {m.name!r}")
-        q_pref = as_q(q_pref, n, "q_pref", batch=batch)
-        q_pref = q_pref.reshape(-1, n)
+        q_pref = as_q(q_pref, n, "q_pref", batch=batch).reshape(-1, n)
         if batch and q_pref.shape[0] not in (1, B):
             raise ValueError(f"q_pref must have shape ({n},) or ({B}, {n}), got {q_pref.shape}")
         if weights is None:
@@ -1292,51 +1293,56 @@ def _prepare(chain, method, *, tol, max_iter, max_step, rcond, limits, q_pref, w
         link = (int(i), s)
         if orientation is not None:
             raise ValueError("orientation applies to the end frame; it cannot be combined with link")
-    ow = orientation_weight if orientation is None else as_scalar(orientation_weight, "orientation_weight",
-                                                                  positive=True)
+    ow = orientation_weight
     if orientation is not None:
         if not m.orientation:
             raise ValueError(f"orientation is supported by methods {[k for k, v in METHODS.items() if v.orientation]}, "
                              f"not {m.name!r}")
+        ow = as_scalar(orientation_weight, "orientation_weight", positive=True)
+        if ow > MAX_DISTANCE:
+            raise ValueError(f"orientation_weight must be <= {MAX_DISTANCE:g} (a length per radian), got {ow:g}")
         if chain.dim == 2:
-            orientation = as_finite(orientation, "orientation", shape=(B,) if batch else ())
-            orientation = orientation.reshape(B)
+            orientation = as_finite(orientation, "orientation", shape=(B,) if batch else ()).reshape(B)
         else:
             orientation = as_finite(orientation, "orientation", shape=(B, 3, 3) if batch else (3, 3))
             orientation = orientation.reshape(B, 3, 3)
             RtR = np.swapaxes(orientation, -1, -2) @ orientation
             if not np.allclose(RtR, np.eye(3), atol=1e-8) or np.any(np.linalg.det(orientation) < 0):
                 raise ValueError("orientation must be a rotation matrix (orthonormal, det +1)")
-    if m.name == "fabrik" and (chain.dim != 2 or not np.all(chain.revolute)):
+    if m.name == "fabrik" and (chain.dim != 2 or not chain.all_revolute):
         raise ValueError("method 'fabrik' needs a planar chain of revolute joints")
-    d = LOOP_DEFAULTS  # defaults are known good: check only what the caller changed
-    cfg = _Settings(
-        tol=tol, max_iter=max_iter, max_step=max_step, rcond=rcond, limits=bool(limits), q_pref=q_pref,
-        weights=weights, options=dict(options), record=record,
-        perturbation=perturbation if perturbation is d["perturbation"]
-        else as_scalar(perturbation, "perturbation", positive=True),
-        max_perturbations=max_perturbations if max_perturbations is d["max_perturbations"]
-        else _check_int(max_perturbations, "max_perturbations"),
-        patience=patience if patience is d["patience"] else _check_int(patience, "patience", 1),
-        progress_rtol=progress_rtol if progress_rtol is d["progress_rtol"]
-        else as_scalar(progress_rtol, "progress_rtol", nonnegative=True),
-        max_halvings=max_halvings if max_halvings is d["max_halvings"] else _check_int(max_halvings, "max_halvings"),
-        unreachable_rtol=unreachable_rtol if unreachable_rtol is d["unreachable_rtol"]
-        else as_scalar(unreachable_rtol, "unreachable_rtol", nonnegative=True),
-        step_atol=1e-14,
-    )
-    return m, cfg, link, orientation, ow
+    far = float(np.maximum.reduce(np.abs(targets), axis=None)) if B else 0.0
+    if far > MAX_DISTANCE:
+        raise ValueError(f"{'targets' if batch else 'target'} must have coordinates within +-{MAX_DISTANCE:g} "
+                         f"(the solver squares distances), got {far:.3g}")
+    cfg = _Settings(tol, max_iter, max_step, rcond, q_pref, weights, options, loop)
+    return m, cfg, _Problem(chain, targets, link, orientation, ow, bool(limits))
 
 
-def _make_problem(chain, target, link, orientation, ow):
-    return _Problem(chain, target, link, orientation, ow)
+def _fraction(value, name):
+    x = as_scalar(value, name, nonnegative=True)
+    if x > 1.0:
+        raise ValueError(f"{name} must be a fraction in [0, 1], got {x}")
+    return x
 
 
-#: loop options shared by solve and solve_many (keyword-only, with these defaults)
-LOOP_DEFAULTS = dict(
-    perturbation=float(np.deg2rad(10.0)), max_perturbations=5, patience=20, progress_rtol=1e-6,
-    max_halvings=10, unreachable_rtol=1e-2,
-)
+_LOOP_CHECKS = {
+    "perturbation": lambda v, k: as_scalar(v, k, positive=True), "max_perturbations": _check_int,
+    "patience": lambda v, k: _check_int(v, k, 1), "progress_rtol": _fraction, "max_halvings": _check_int,
+    "minimum_rtol": lambda v, k: as_scalar(v, k, nonnegative=True),
+}
+
+
+def _loop_options(options, *values):
+    """The loop's keywords (in the order of :data:`LOOP_DEFAULTS`), checked where they are not the defaults.
+
+    The deprecated ``unreachable_rtol`` (in ``options``) is taken as ``minimum_rtol``.
+    """
+    if "unreachable_rtol" in options:
+        warnings.warn("unreachable_rtol is deprecated: it is now minimum_rtol", DeprecationWarning, stacklevel=3)
+        values = values[:-1] + (options.pop("unreachable_rtol"),)
+    return tuple(v if v is d else _LOOP_CHECKS[k](v, k) for (k, d), v in zip(LOOP_DEFAULTS.items(), values,
+                                                                                strict=True))
 
 
 def solve(chain, target, q0, method="pinv", *, tol=1e-6, max_iter=None, max_step=DEFAULT_MAX_STEP, rcond=1e-3,
@@ -1344,8 +1350,10 @@ def solve(chain, target, q0, method="pinv", *, tol=1e-6, max_iter=None, max_step
           record_history=True, perturbation=LOOP_DEFAULTS["perturbation"],
           max_perturbations=LOOP_DEFAULTS["max_perturbations"], patience=LOOP_DEFAULTS["patience"],
           progress_rtol=LOOP_DEFAULTS["progress_rtol"], max_halvings=LOOP_DEFAULTS["max_halvings"],
-          unreachable_rtol=LOOP_DEFAULTS["unreachable_rtol"], **method_options) -> IKResult:
+          minimum_rtol=LOOP_DEFAULTS["minimum_rtol"], **method_options) -> IKResult:
     """Inverse kinematics: joint parameters ``q`` with ``f(q) = target``, starting from ``q0``.
+
+    The loop of :func:`solve_many` on a batch of one, with its history.
 
     Parameters
     ----------
@@ -1386,21 +1394,43 @@ def solve(chain, target, q0, method="pinv", *, tol=1e-6, max_iter=None, max_step
         Length that one radian of orientation error counts as.
     record_history : bool
         Keep a :class:`Step` per iteration in ``history`` (switch off for speed).
-    perturbation, max_perturbations, patience, progress_rtol, max_halvings, unreachable_rtol
-        The stall handling of the shared loop (module docstring); ``perturbation`` (the probe
-        size) in radians.
+    perturbation : float
+        The probe size after a stall, in radians (a prismatic joint moves that fraction of
+        its range, or of the chain's length).
+    max_perturbations : int
+        How many times a stalled solve may move to a better probe.
+    patience, progress_rtol : int, float
+        The slow-progress rule: a stall when ``|E|`` fell by less than the fraction
+        ``progress_rtol`` of itself over the last ``patience`` iterations.
+    max_halvings : int
+        How many times a step that increases ``|E|`` is halved before it counts as a stall.
+    minimum_rtol : float
+        A stalled pose is a minimum when ``|J^T E|`` (what the limits allow of it) is below
+        ``minimum_rtol |J| |E|`` and no probe is better.
     **method_options
-        Options of the method: dls ``damping``, ``min_damping``; sdls ``gamma_max``.
+        Options of the method: dls ``damping`` (>= 0), ``min_damping`` (> 0, a length);
+        sdls ``gamma_max`` (> 0, radians).
 
     Returns
     -------
     IKResult
+        Its ``reason`` is one of :data:`REASONS`: ``"converged"``; ``"max_iter"``;
+        ``"out_of_reach"`` (a minimum of the error, and the target is provably beyond the
+        chain or its limits: further from the base than the links and prismatic
+        extensions can stretch, or closer than a revolute chain can fold); ``"local_minimum"``
+        (a minimum of ``|E|`` above ``tol`` from this start: another start may do better);
+        ``"stalled"`` (no progress, yet not a minimum). The deprecated ``"unreachable"``
+        compares equal to both minima, with a ``DeprecationWarning``.
 
     Raises
     ------
     ValueError
-        Non-finite or wrongly shaped ``target``/``q0``, ``q0`` outside the limits (with
-        ``limits=True``), unknown method, ``tol <= 0``, ``max_step <= 0``, bad ``link``.
+        Non-finite or wrongly shaped ``target``/``q0``, a target further than
+        :data:`MAX_DISTANCE` from the base, ``q0`` outside the limits (with
+        ``limits=True``), unknown method, ``tol <= 0``, ``max_step <= 0``, bad ``link``,
+        a bad option value.
+    TypeError
+        Complex or non-numeric arrays, an unknown option.
 
     Examples
     --------
@@ -1411,31 +1441,39 @@ def solve(chain, target, q0, method="pinv", *, tol=1e-6, max_iter=None, max_step
     ('converged', True)
     >>> res.history[0].error > res.history[-1].error
     True
-    >>> far = solve(arm, [3.0, 0.0], [0.1, 0.2])   # out of reach: stretched toward it
+    >>> far = solve(arm, [3.0, 0.0], [0.1, 0.2])   # beyond the reach 2: stretched toward it
     >>> far.success, far.reason, round(far.error, 4)
-    (False, 'unreachable', 1.0)
+    (False, 'out_of_reach', 1.0)
     """
     if not isinstance(chain, Chain):
         raise TypeError(f"chain must be a course.Chain, got {type(chain).__name__}")
     target = _vector(target, chain.dim, "target").reshape(1, chain.dim)
     q0 = _vector(q0, chain.n, "q0") if type(q0) is np.ndarray else as_q(q0, chain.n, "q0", batch=False)
-    m, cfg, link, orientation, ow = _prepare(
-        chain, method, tol=tol, max_iter=max_iter, max_step=max_step, rcond=rcond, limits=limits, q_pref=q_pref,
-        weights=weights, link=link, orientation=orientation, orientation_weight=orientation_weight,
-        record=bool(record_history), perturbation=perturbation, max_perturbations=max_perturbations,
-        patience=patience, progress_rtol=progress_rtol, max_halvings=max_halvings, unreachable_rtol=unreachable_rtol,
-        options=method_options, B=1, batch=False,
+    loop = _loop_options(method_options, perturbation, max_perturbations, patience, progress_rtol, max_halvings,
+                         minimum_rtol)
+    m, cfg, problem = _prepare(
+        chain, method, target, tol=tol, max_iter=max_iter, max_step=max_step, rcond=rcond, limits=limits,
+        q_pref=q_pref, weights=weights, link=link, orientation=orientation, orientation_weight=orientation_weight,
+        loop=loop, options=method_options, batch=False,
     )
-    problem = _make_problem(chain, target, link, orientation, ow)
-    if cfg.limits and problem.has_limits and not chain.within_limits(q0):
+    if problem.has_limits and not chain.within_limits(q0):
         bad = [i for i in range(chain.n) if not chain.limits[i, 0] <= q0[i] <= chain.limits[i, 1]]
         raise ValueError(f"q0 must be within the joint limits (limits=True); joints {bad} are outside: "
                          f"q0={q0.tolist()}, limits={chain.limits.tolist()}")
-    q, err, iters, reason, history = _run_one(m, problem, q0, cfg)
-    return IKResult(
-        q=q.copy(), success=reason == _CONVERGED, iterations=int(iters), error=float(err),
-        reason=_REASON_CODES[reason], history=tuple(history) if history is not None else (),
-    )
+    history = []
+    on_step = None
+    if record_history:
+        def on_step(q, err, L, locked, s):
+            clamped = () if locked is None else tuple(np.flatnonzero(locked).tolist())
+            history.append(Step(q.copy(), err, L.copy(), clamped, None if s is None else np.array(s)))
+
+        E, J = problem.evaluate(q0)
+        s0 = _singular_values(J) if m.kind == "jacobian" else None
+        history.append(Step(q0.copy(), _norms(E), np.zeros(chain.n), (), s0))
+    ((_, q, err, iterations, code),) = _run(m, problem, q0[None], cfg, on_step)
+    code = int(code) if isinstance(code, int) else int(code[0])
+    return IKResult(q=q.copy(), success=code == _CONVERGED, iterations=iterations, error=err,
+                    reason=_REASON_OF_CODE[code], history=tuple(history))
 
 
 def solve_many(chain, targets, q0, method="pinv", *, tol=1e-6, max_iter=None, max_step=DEFAULT_MAX_STEP,
@@ -1443,8 +1481,8 @@ def solve_many(chain, targets, q0, method="pinv", *, tol=1e-6, max_iter=None, ma
                orientation_weight=1.0, perturbation=LOOP_DEFAULTS["perturbation"],
                max_perturbations=LOOP_DEFAULTS["max_perturbations"], patience=LOOP_DEFAULTS["patience"],
                progress_rtol=LOOP_DEFAULTS["progress_rtol"], max_halvings=LOOP_DEFAULTS["max_halvings"],
-               unreachable_rtol=LOOP_DEFAULTS["unreachable_rtol"], **method_options) -> BatchResult:
-    """:func:`solve` for many targets at once, vectorised over the batch (one loop, all rows together).
+               minimum_rtol=LOOP_DEFAULTS["minimum_rtol"], **method_options) -> BatchResult:
+    """:func:`solve` for many targets at once: the same loop, vectorised over the batch.
 
     Every method runs batched. Rows stop independently (a row that has converged or
     given up is no longer updated) and follow exactly the rules of :func:`solve`, so each
@@ -1470,7 +1508,7 @@ def solve_many(chain, targets, q0, method="pinv", *, tol=1e-6, max_iter=None, ma
     >>> arm = planar_chain([1.0, 1.0])
     >>> out = solve_many(arm, [[0.0, 1.5], [1.0, 1.0], [3.0, 0.0]], [0.1, 0.2], method="dls")
     >>> out.success.tolist(), out.reason.tolist()
-    ([True, True, False], ['converged', 'converged', 'unreachable'])
+    ([True, True, False], ['converged', 'converged', 'out_of_reach'])
     """
     if not isinstance(chain, Chain):
         raise TypeError(f"chain must be a course.Chain, got {type(chain).__name__}")
@@ -1481,20 +1519,21 @@ def solve_many(chain, targets, q0, method="pinv", *, tol=1e-6, max_iter=None, ma
         q0 = np.broadcast_to(q0, (B, chain.n)).copy()
     elif q0.shape[0] != B:
         raise ValueError(f"q0 must have shape ({chain.n},) or ({B}, {chain.n}) for {B} targets, got {q0.shape}")
-    m, cfg, link, orientation, ow = _prepare(
-        chain, method, tol=tol, max_iter=max_iter, max_step=max_step, rcond=rcond, limits=limits, q_pref=q_pref,
-        weights=weights, link=link, orientation=orientation, orientation_weight=orientation_weight,
-        record=False, perturbation=perturbation, max_perturbations=max_perturbations,
-        patience=patience, progress_rtol=progress_rtol, max_halvings=max_halvings, unreachable_rtol=unreachable_rtol,
-        options=method_options, B=B, batch=True,
+    loop = _loop_options(method_options, perturbation, max_perturbations, patience, progress_rtol, max_halvings,
+                         minimum_rtol)
+    m, cfg, problem = _prepare(
+        chain, method, targets, tol=tol, max_iter=max_iter, max_step=max_step, rcond=rcond, limits=limits,
+        q_pref=q_pref, weights=weights, link=link, orientation=orientation, orientation_weight=orientation_weight,
+        loop=loop, options=method_options, batch=True,
     )
-    if cfg.limits and B and not np.all(chain.within_limits(q0)):
+    if problem.has_limits and B and not np.all(chain.within_limits(q0)):
         bad = np.flatnonzero(~chain.within_limits(q0)).tolist()
         raise ValueError(f"q0 must be within the joint limits (limits=True); rows {bad[:10]} are outside")
     if B == 0:
         z = np.zeros((0, chain.n))
         return BatchResult(z, np.zeros(0, bool), np.zeros(0, int), np.zeros(0), np.zeros(0, dtype=object))
-    problem = _make_problem(chain, targets, link, orientation, ow)
-    Q, err, iters, reason = _run(m, problem, q0, cfg)
-    return BatchResult(q=Q, success=reason == _CONVERGED, iterations=iters, error=err,
-                       reason=np.array(_REASON_CODES, dtype=object)[reason])
+    Q, err, iters, code = np.empty((B, chain.n)), np.empty(B), np.empty(B, dtype=int), np.empty(B, dtype=int)
+    for pos, q, e, iterations, codes in _run(m, problem, q0, cfg):
+        Q[pos], err[pos], iters[pos], code[pos] = q, e, iterations, codes
+    return BatchResult(q=Q, success=code == _CONVERGED, iterations=iters, error=err,
+                       reason=np.array(_REASON_OF_CODE, dtype=object)[code])
