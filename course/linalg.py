@@ -42,18 +42,17 @@ def _as_matrix(A, name: str = "A", *, batch: bool = False) -> np.ndarray:
 
 # ---------------------------------------------------------------------------------------------
 # Kernels for floats and arrays alike: one matrix runs on Python floats (the hot path of a
-# single solve), a stack (..., m, n) on arrays, with the same lines of code.
+# single solve), a stack (..., m, n) on arrays, with the same lines of code and the same
+# operations: products and sums go through matmul (numpy's matmul of one matrix and of a
+# stack give the same bits, where a dot product and einsum do not), and the functions
+# that math and numpy compute differently (hypot, atan2) are numpy's in both. So one pose
+# gives exactly what its row of a batch gives.
 # ---------------------------------------------------------------------------------------------
 def _pick(cond, a, b):
     """``np.where`` for arrays, a conditional expression for scalars."""
     if isinstance(cond, np.ndarray):
         return np.where(cond, a, b)
     return a if cond else b
-
-
-def _xp(x):
-    """The module that computes on ``x``: numpy for arrays, math for Python (or numpy) scalars."""
-    return np if isinstance(x, np.ndarray) else math
 
 
 def _col(w):
@@ -63,22 +62,26 @@ def _col(w):
 
 def _matvec(A, x):
     """``A x`` for one matrix or a stack (batch first)."""
-    return A @ x if A.ndim == 2 else np.einsum("...mn,...n->...m", A, x)
+    return A @ x if A.ndim == 2 else (A @ x[..., :, None])[..., 0]
 
 
 def _rmatvec(A, y):
     """``A^T y`` for one matrix or a stack (batch first)."""
-    return y @ A if A.ndim == 2 else np.einsum("...mn,...m->...n", A, y)
+    return y @ A if A.ndim == 2 else (y[..., None, :] @ A)[..., 0, :]
+
+
+def _dot(a, b):
+    """Dot products of the last axis: a float for two vectors, ``(...)`` for stacks."""
+    return a @ b if a.ndim == 1 else (a[..., None, :] @ b[..., :, None])[..., 0, 0]
 
 
 def _gram2(J):
     """The entries ``a, b, c`` of ``J J^T = [[a, b], [b, c]]`` of a ``2 x n`` matrix (floats) or a stack (arrays)."""
+    G = J @ np.swapaxes(J, -1, -2)
     if J.ndim == 2:
-        (a, b), (_, c) = (J @ J.T).tolist()
+        (a, b), (_, c) = G.tolist()
         return a, b, c
-    J0, J1 = J[..., 0, :], J[..., 1, :]
-    return (np.einsum("...n,...n->...", J0, J0), np.einsum("...n,...n->...", J0, J1),
-            np.einsum("...n,...n->...", J1, J1))
+    return G[..., 0, 0], G[..., 0, 1], G[..., 1, 1]
 
 
 def _rows2(E):
@@ -100,21 +103,20 @@ def sym2_eig(a, b, c):
     arrays of one shape (a stack); the results are of the same kind. The closed form
     behind the ``2 x n`` fast paths (``J J^T`` of a planar Jacobian); no input checks.
 
-    >>> sym2_eig(2.0, 1.0, 2.0)
-    (3.0, 1.0, 0.7071067811865475, 0.7071067811865475)
+    >>> [float(v) for v in sym2_eig(2.0, 1.0, 2.0)]
+    [3.0, 1.0, 0.7071067811865475, 0.7071067811865475]
     >>> l1, l2, x, y = sym2_eig(np.array([1.0, 4.0]), np.array([0.0, 0.0]), np.array([3.0, 4.0]))
     >>> l1, l2, x, y
     (array([3., 4.]), array([1., 4.]), array([0., 1.]), array([1., 0.]))
     """
-    xp = _xp(a)
     half = 0.5 * (a + c)
-    r = xp.hypot(0.5 * (a - c), b)
+    r = np.hypot(0.5 * (a - c), b)
     l1, l2 = half + r, half - r
     # two forms of the eigenvector of l1, (l1 - c, b) and (b, l1 - a): the larger one is accurate
     x1, y1, x2, y2 = l1 - c, b, b, l1 - a
     use1 = abs(x1) + abs(y1) >= abs(x2) + abs(y2)
     x, y = _pick(use1, x1, x2), _pick(use1, y1, y2)
-    nrm = xp.hypot(x, y)
+    nrm = np.hypot(x, y)
     iso = nrm == 0.0  # a multiple of I: any basis is an eigenbasis
     nrm = _pick(iso, 1.0, nrm)
     return l1, l2, _pick(iso, 1.0, x / nrm), _pick(iso, 0.0, y / nrm)

@@ -57,14 +57,17 @@ Reasons (:data:`REASONS`):
 
 * ``"converged"``: ``|E| < tol``, the target is reached.
 * ``"max_iter"``: the iteration cap was hit while the error was still decreasing.
-* ``"out_of_reach"``: no pose can reach the target, and the solve stopped at a minimum of
-  the error. Proved from the chain alone: the target (the point of ``link``) is further
-  from the base than the sum of the link lengths, the tip and the largest extensions of
-  the prismatic joints (their limits, with ``limits=True``), by at least ``tol``; or, for a
-  chain of revolute joints only, closer to the base than the longest link can fold back.
+* ``"out_of_reach"``: the solve stopped (no progress, even after probing) and no pose can
+  reach the target. Proved from the chain alone: the target (the point of ``link``) is
+  further from the base than the sum of the link lengths, the tip and the largest
+  extensions of the prismatic joints (their limits, with ``limits=True``), by at least
+  ``tol``; or, for a chain of revolute joints only, closer to the base than the longest
+  link can fold back. (Usually the pose is then the minimum of the error: stretched toward
+  the target, or folded.)
 * ``"local_minimum"``: a minimum of ``|E|`` above ``tol`` was found from this start (no
   probe is better, and the gradient ``J^T E``, restricted to the motions the limits allow,
-  is below ``minimum_rtol * |J| |E|``). Another start may reach the target.
+  is below ``minimum_rtol * |J| |E|``), and the target is not provably out of reach.
+  Another start may reach the target.
 * ``"stalled"``: no progress, yet not a minimum of the error: the method got stuck (even
   after probing around), or the probes were used up.
 
@@ -86,6 +89,7 @@ from __future__ import annotations
 
 import cmath
 import math
+import operator
 import warnings
 from dataclasses import dataclass
 
@@ -93,7 +97,7 @@ import numpy as np
 
 from ._validate import as_finite, as_q, as_scalar
 from .chain import Chain
-from .linalg import _col, _gram2, _matvec, _null_space_apply, _pair, _pick, _pinv_apply, _rmatvec, _rows2, _svd2
+from .linalg import _col, _dot, _gram2, _matvec, _null_space_apply, _pair, _pick, _pinv_apply, _rmatvec, _rows2, _svd2
 from .transforms import wrap_angle
 
 __all__ = [
@@ -132,7 +136,7 @@ MAX_DISTANCE = 1e100
 REASONS = {
     "converged": "|E| < tol: the target is reached",
     "max_iter": "the iteration cap was hit while the error was still decreasing",
-    "out_of_reach": "no pose reaches the target (it is beyond the chain or its limits); the error is at a minimum",
+    "out_of_reach": "no pose reaches the target (it is beyond the chain or its limits); the solve stopped",
     "local_minimum": "a minimum of the error above tol, found from this start: another start may reach the target",
     "stalled": "no progress, yet not a minimum of the error: the method got stuck (even after probing around)",
 }
@@ -327,8 +331,8 @@ def transpose_step(J, E, *, rcond: float = 1e-3, want_sv: bool = False):
     J, E = _floats(J), _floats(E)
     g = _rmatvec(J, E)
     Jg = _matvec(J, g)
-    den = np.einsum("...m,...m->...", Jg, Jg)
-    alpha = _pick(den > 0.0, np.einsum("...n,...n->...", g, g) / _pick(den > 0.0, den, 1.0), 0.0)
+    den = _dot(Jg, Jg)
+    alpha = _pick(den > 0.0, _dot(g, g) / _pick(den > 0.0, den, 1.0), 0.0)
     return _col(alpha) * g, (_singular_values(J) if want_sv else None)
 
 
@@ -479,6 +483,7 @@ class _Problem:
         self.n = chain.n
         self.dim = chain.dim
         self.target = target  # (B, d)
+        self.target0 = target[0] if len(target) else None
         self.link = link
         self.orientation = orientation  # None, (B,) angles, or (B, 3, 3)
         self.ow = orientation_weight
@@ -509,23 +514,23 @@ class _Problem:
     def evaluate(self, Q, rows=None):
         """Residual ``E (b, m)`` and Jacobian ``J (b, m, n)`` at ``Q (b, n)`` for target rows ``rows``.
 
-        One pose ``q (n,)`` (of the first target) gives ``E (m,)`` and ``J (m, n)``.
+        One pose ``q (n,)`` (of the first target) gives ``E (m,)`` and ``J (m, n)``. The poses
+        are the loop's own finite float arrays, so the chain's kernel is called without the
+        input checks of its public methods (they would cost a quarter of an evaluation).
+        A 3D pose goes through the batch kernel: the single-pose one computes its sines with
+        math, not numpy, and one pose must give the bits its row of a batch gives.
         """
         if Q.ndim == 1:
-            if self.plain:  # the chain's single-pose kernels
-                p, J = self.chain.end_point_and_jacobian(Q)
-                return self.target[0] - p, J
+            if self.plain and self.dim == 2:
+                p, J = self.chain._jacobian_columns(Q)
+                return self.target0 - p, J
             E, J = self.evaluate(Q[None], rows)
             return E[0], J[0]
         T = self.target if rows is None else self.target[rows]
-        if self.plain:
-            p, J = self.chain.end_point_and_jacobian(Q)
-            return T - p, J
-        if self.link is not None:
-            p, J = self.chain.point_and_jacobian_at(Q, self.link[0], self.link[1])
-            return T - p, J
-        p, J = self.chain.end_point_and_jacobian(Q)
+        p, J = self._point_and_jacobian(Q)
         E = T - p
+        if self.orientation is None:
+            return E, J
         goal = self.orientation if rows is None else self.orientation[rows]
         if self.dim == 2:
             Er = self.ow * wrap_angle(goal - self.chain.end_angle(Q))
@@ -535,6 +540,12 @@ class _Problem:
         Er = self.ow * _rotation_vector(goal @ np.swapaxes(R, -1, -2))
         Jr = self.ow * self.chain.angular_jacobian(Q)
         return np.concatenate([E, Er], axis=1), np.concatenate([J, Jr], axis=1)
+
+    def _point_and_jacobian(self, Q):
+        """The end point (or the point of ``link``) and its Jacobian: ``chain.point_and_jacobian_at`` unchecked."""
+        if self.link is None:
+            return self.chain._jacobian_columns(Q)
+        return self.chain._jacobian_columns(Q, self.link[0], self.link[1])
 
 
 # ---------------------------------------------------------------------------------------
@@ -566,7 +577,8 @@ def _ccd_planar_one(problem, q, t, last, max_step, limits):
         p = pos[i]
         a = e - p
         b = tc - p
-        delta = sign[i] * cmath.phase(b * a.conjugate()) if a != 0 and b != 0 else 0.0
+        c = b * a.conjugate()  # |a| |b| e^{i delta}; numpy's atan2, as the vector form uses
+        delta = sign[i] * float(np.arctan2(c.imag, c.real)) if a != 0 and b != 0 else 0.0
         delta = min(max(delta, -max_step), max_step)
         if limits:
             qi = float(q[i])
@@ -817,16 +829,11 @@ def _lower(x):
     return float(x[0]) if x.ndim == 1 and x.dtype == float else x[0]
 
 
-def _dot(a, b):
-    """Row-wise dot products of ``(..., n)`` arrays."""
-    return a @ b if a.ndim == 1 else np.einsum("...n,...n->...", a, b)
-
-
 def _norms(E):
     """``|E|`` of each row of ``E (b, m)``, or of one pose's ``E (m,)`` (a float)."""
     if E.ndim == 1:
         return math.sqrt(E @ E)
-    return np.sqrt(np.einsum("ij,ij->i", E, E))
+    return np.sqrt(_dot(E, E))
 
 
 _FIRST_ROW = np.zeros(1, dtype=int)
@@ -987,7 +994,7 @@ def _trust_region(L, L_prev, cap, max_step):
     if not rev.any():
         return L, (min(max_step, 2.0 * cap) if isinstance(cap, float) else np.minimum(max_step, 2.0 * cap))
     cap = _pick(rev, 0.5 * np.minimum(cap, np.abs(L).max(axis=-1)), np.minimum(max_step, 2.0 * cap))
-    return _clamp(L, cap), cap
+    return _clamp(L, _pick(rev, cap, math.inf)), cap  # only the reversing rows: a row is what it is alone
 
 
 def _try(problem, q, L, targets):
@@ -1087,7 +1094,7 @@ def _on_stall(problem, cfg, rows, stall, k, L, cap, qn, En, Jn, errn):
     """Probe around the stalled rows: move those with a better probe there (in place); the others give up.
 
     Returns the rows that give up (positions among the running rows) and their codes:
-    ``_LOCAL_MINIMUM`` (to be told apart from ``_OUT_OF_REACH`` at the end) or ``_STALLED``.
+    ``_LOCAL_MINIMUM`` or ``_STALLED`` (the caller makes them ``_OUT_OF_REACH`` where the chain proves it).
     """
     st = np.flatnonzero(stall)
     qb, Eb, Jb, eb, better = _probe(problem, cfg, rows.q[st], rows.err[st], rows.idx[st])
@@ -1136,9 +1143,8 @@ def _when_stalled(problem, cfg, rows, k, slow, L, L_task, cap, qn, En, Jn, errn)
     if probed:
         cap = None if cap is None else cap.copy()
         quit, codes = _on_stall(problem, cfg, batch, stall, k, L, cap, qn, En, Jn, errn)
-        if codes is not None and (codes == _LOCAL_MINIMUM).any():  # a minimum: out of reach if the chain proves it
-            minimum = np.flatnonzero(codes == _LOCAL_MINIMUM)
-            codes[minimum[problem.beyond(batch.idx[quit[minimum]], cfg.tol)]] = _OUT_OF_REACH
+        if quit is not None:  # where the chain proves that no pose reaches the target, that is the reason
+            codes[problem.beyond(batch.idx[quit], cfg.tol)] = _OUT_OF_REACH
     if one:
         L, cap, qn, En, Jn, errn = (_lower(x) for x in (L, cap, qn, En, Jn, errn))
     return L, cap, qn, En, Jn, errn, probed, quit, codes
@@ -1326,6 +1332,7 @@ def _fraction(value, name):
     return x
 
 
+_LOOP_DEFAULT_VALUES = tuple(LOOP_DEFAULTS.values())
 _LOOP_CHECKS = {
     "perturbation": lambda v, k: as_scalar(v, k, positive=True), "max_perturbations": _check_int,
     "patience": lambda v, k: _check_int(v, k, 1), "progress_rtol": _fraction, "max_halvings": _check_int,
@@ -1341,6 +1348,8 @@ def _loop_options(options, *values):
     if "unreachable_rtol" in options:
         warnings.warn("unreachable_rtol is deprecated: it is now minimum_rtol", DeprecationWarning, stacklevel=3)
         values = values[:-1] + (options.pop("unreachable_rtol"),)
+    if all(map(operator.is_, values, _LOOP_DEFAULT_VALUES)):  # the defaults are known good
+        return values
     return tuple(v if v is d else _LOOP_CHECKS[k](v, k) for (k, d), v in zip(LOOP_DEFAULTS.items(), values,
                                                                                 strict=True))
 
@@ -1414,13 +1423,14 @@ def solve(chain, target, q0, method="pinv", *, tol=1e-6, max_iter=None, max_step
     Returns
     -------
     IKResult
-        Its ``reason`` is one of :data:`REASONS`: ``"converged"``; ``"max_iter"``;
-        ``"out_of_reach"`` (a minimum of the error, and the target is provably beyond the
-        chain or its limits: further from the base than the links and prismatic
-        extensions can stretch, or closer than a revolute chain can fold); ``"local_minimum"``
-        (a minimum of ``|E|`` above ``tol`` from this start: another start may do better);
-        ``"stalled"`` (no progress, yet not a minimum). The deprecated ``"unreachable"``
-        compares equal to both minima, with a ``DeprecationWarning``.
+        Its ``reason`` is one of :data:`REASONS`: ``"converged"``; ``"max_iter"`` (the cap
+        was hit while the error still decreased); ``"out_of_reach"`` (the solve stopped and
+        the target is provably beyond the chain or its limits: further from the base than
+        the links and prismatic extensions can stretch, or closer than a revolute chain can
+        fold); ``"local_minimum"`` (a minimum of ``|E|`` above ``tol`` from this start:
+        another start may do better); ``"stalled"`` (no progress, yet not a minimum). The
+        deprecated ``"unreachable"`` compares equal to ``"out_of_reach"`` and
+        ``"local_minimum"``, with a ``DeprecationWarning``.
 
     Raises
     ------

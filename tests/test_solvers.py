@@ -218,9 +218,9 @@ def test_preference_options_are_checked():
         solve(chain, [1.0, 1.0], [0.1, 0.1, 0.1], method="ccd", q_pref=[0, 0, 0])
 
 
-# --- unreachable targets ---------------------------------------------------------------------------
+# --- targets out of reach ---------------------------------------------------------------------------
 @pytest.mark.parametrize("method", ALL)
-def test_unreachable_target_stretches_the_arm_toward_it(method):
+def test_target_out_of_reach_stretches_the_arm_toward_it(method):
     rng = np.random.default_rng(11)
     for _ in range(4):
         chain = random_planar(rng, 2, 6)
@@ -230,7 +230,7 @@ def test_unreachable_target_stretches_the_arm_toward_it(method):
         q0 = rng.uniform(-np.pi, np.pi, chain.n)
         res = solve(chain, t, q0, method=method)
         assert not res.success
-        assert res.reason == "unreachable"
+        assert res.reason == "out_of_reach"
         assert np.all(np.isfinite(res.q))
         assert abs(res.error - (dist - chain.reach)) < 1e-4
         end = chain.end_point(res.q)
@@ -239,11 +239,11 @@ def test_unreachable_target_stretches_the_arm_toward_it(method):
         assert np.all(np.diff(res.errors) <= 0.0)
 
 
-def test_unreachable_in_a_batch():
+def test_out_of_reach_in_a_batch():
     chain = planar_chain([0.5, 0.5])
     out = solve_many(chain, [[2.0, 0.0], [0.0, 0.5], [0.0, -3.0]], [0.3, 0.3], method="dls")
     assert out.success.tolist() == [False, True, False]
-    assert out.reason.tolist() == ["unreachable", "converged", "unreachable"]
+    assert out.reason.tolist() == ["out_of_reach", "converged", "out_of_reach"]
     np.testing.assert_allclose(out.error[[0, 2]], [1.0, 2.0], atol=1e-4)
 
 
@@ -354,6 +354,7 @@ def test_orientation_is_checked():
 # --- batched = per target --------------------------------------------------------------------------
 @pytest.mark.parametrize("method", ALL)
 def test_solve_many_equals_solve_per_target(method):
+    """One loop: each row of a batch is exactly what solve gives it (see test_solvers_agreement for the property)."""
     rng = np.random.default_rng(31)
     chain = planar_chain([0.5, 0.3, 0.2, 0.2])
     targets, q0 = random_problems(rng, chain, 30)
@@ -361,11 +362,9 @@ def test_solve_many_equals_solve_per_target(method):
     assert isinstance(out, BatchResult) and out.q.shape == (30, 4) and len(out) == 30
     for b in range(30):
         res = solve(chain, targets[b], q0[b], method=method, max_iter=400, record_history=False)
-        assert res.success == out.success[b]
-        assert res.reason == out.reason[b]
-        if res.success:
-            np.testing.assert_allclose(out.q[b], res.q, atol=1e-6)
-            assert abs(int(out.iterations[b]) - res.iterations) <= 1
+        assert (res.success, res.reason, res.iterations, res.error) == \
+            (out.success[b], out.reason[b], out.iterations[b], out.error[b])
+        np.testing.assert_array_equal(out.q[b], res.q)
 
 
 def test_solve_many_broadcasts_one_start_and_preference():
@@ -385,17 +384,13 @@ def test_solve_many_is_vectorised():
     """Rows share the loop: the iteration count of the batch is that of its slowest row, not the sum."""
     calls = []
     chain = planar_chain([0.5, 0.5])
+    original = chain._jacobian_columns  # the kinematics kernel the loop evaluates
 
-    class Counting(type(chain)):
-        pass
-
-    original = chain.end_point_and_jacobian
-
-    def counting(q):
+    def counting(q, *args):
         calls.append(np.shape(q))
-        return original(q)
+        return original(q, *args)
 
-    object.__setattr__(chain, "end_point_and_jacobian", counting)
+    object.__setattr__(chain, "_jacobian_columns", counting)
     rng = np.random.default_rng(8)
     targets, q0 = random_problems(rng, chain, 50)
     out = solve_many(chain, targets, q0, method="dls")
