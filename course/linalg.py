@@ -315,7 +315,9 @@ def pinv_solve(A, b, rcond: float = 1e-3) -> np.ndarray:
     """``A+ b`` with the truncated pseudo-inverse of :func:`pinv`, without forming ``A+``.
 
     The least-squares solution of minimum norm of ``A x = b`` (for the truncated ``A``);
-    the step ``L = J+ E`` of the lecture's solver. Accepts stacks, batch first.
+    the step ``L = J+ E`` of the lecture's solver. Accepts stacks, batch first. For two
+    rows it works on ``A A^T`` in closed form (fast, but a kept singular value ``s_i`` is
+    only good to about ``eps (s_0 / s_i)^2`` relative: fine for the lecture's ``rcond``).
 
     Parameters
     ----------

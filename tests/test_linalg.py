@@ -6,7 +6,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from hypothesis.extra.numpy import arrays
 
-from course.linalg import null_space_projector, pinv, svd
+from course.linalg import null_space_projector, null_space_step, pinv, pinv_solve, svd
 
 RNG = np.random.default_rng(20261214)
 
@@ -177,3 +177,67 @@ def test_null_space_projector_with_a_given_pinv_and_checks_its_shape():
 def test_null_space_projector_is_zero_for_a_full_rank_square_jacobian():
     J = RNG.normal(size=(3, 3))
     np.testing.assert_allclose(null_space_projector(J), 0.0, atol=1e-10)
+
+
+# --- the kernels the solvers use: A+ b and (J+ J - I) C without forming the matrices --------------------------
+@pytest.mark.parametrize("shape", [(2, 1), (2, 3), (2, 7), (3, 5), (6, 4)])
+def test_pinv_solve_is_pinv_times_b_with_the_same_truncation(shape):
+    for rcond in (1e-3, 0.0, 0.1):
+        A = RNG.normal(size=(10,) + shape)
+        A[:3, 1] = A[:3, 0] + 1e-4 * RNG.normal(size=(3, shape[1]))  # s_1 ~ 1e-4 s_0: cut by 1e-3, not by 0
+        b = RNG.normal(size=(10, shape[0]))
+        x = pinv_solve(A, b, rcond)
+        # (the 2 x n closed form works on A A^T: with s_1 = 1e-4 s_0 kept, it is good to about 1e-8 / 1e-4^2)
+        np.testing.assert_allclose(x, np.einsum("bnm,bm->bn", pinv(A, rcond), b), rtol=1e-5, atol=1e-8)
+        for i in range(10):
+            np.testing.assert_allclose(pinv_solve(A[i], b[i], rcond), x[i], atol=1e-12)
+
+
+def test_null_space_step_is_the_projector_times_c():
+    for n in (2, 3, 6):
+        J = RNG.normal(size=(5, 2, n))
+        C = RNG.normal(size=(5, n))
+        step = null_space_step(J, C)
+        np.testing.assert_allclose(step, np.einsum("bij,bj->bi", null_space_projector(J), C), atol=1e-10)
+        np.testing.assert_allclose(np.einsum("bmn,bn->bm", J, step), 0.0, atol=1e-10)  # J (J+ J - I) C = 0
+
+
+def test_pinv_solve_and_null_space_step_check_their_input():
+    with pytest.raises(ValueError, match="b must have shape"):
+        pinv_solve(np.eye(2), [1.0, 2.0, 3.0])
+    with pytest.raises(ValueError, match="rcond"):
+        pinv_solve(np.eye(2), [1.0, 2.0], rcond=-1.0)
+    with pytest.raises(ValueError, match="C must have shape"):
+        null_space_step(np.ones((2, 3)), [1.0, 2.0])
+    with pytest.raises(TypeError, match="b must be real"):
+        pinv_solve(np.eye(2), [1.0, 2.0j])
+
+
+@pytest.mark.parametrize("kwargs,match", [
+    ({"max_sweeps": -1}, "max_sweeps"), ({"max_sweeps": 0}, "max_sweeps"), ({"max_sweeps": 2.5}, "max_sweeps"),
+    ({"max_sweeps": True}, "max_sweeps"), ({"tol": np.inf}, "tol"), ({"tol": np.nan}, "tol"), ({"tol": 0.0}, "tol"),
+    ({"tol": 1.0}, "tol"), ({"tol": -1e-9}, "tol"),
+])
+def test_svd_checks_its_options(kwargs, match):
+    with pytest.raises(ValueError, match=match):
+        svd([[1.0, 2.0], [3.0, 4.0]], **kwargs)
+
+
+def test_svd_says_when_it_did_not_converge_instead_of_returning_wrong_values():
+    A = np.array([[1.0, 2.0], [3.0, 4.0]])
+    with pytest.raises(np.linalg.LinAlgError, match="max_sweeps=1"):
+        svd(A, max_sweeps=1)  # one sweep rotates; only a second one can confirm
+    np.testing.assert_allclose(svd(A, max_sweeps=2)[1], np.linalg.svd(A, compute_uv=False), rtol=1e-12)
+    assert issubclass(np.linalg.LinAlgError, ValueError)
+
+
+def test_svd_of_repeated_columns_converges():
+    """Columns that become zero at the precision of A count as orthogonal (rank-deficient matrices)."""
+    _check_svd(np.ones((4, 5)))
+    _check_svd(np.outer([1.0, 2.0, 3.0], [1.0, 1.0, 1.0, 1.0]))
+
+
+@pytest.mark.parametrize("f", [svd, pinv, null_space_projector])
+def test_complex_matrices_are_a_type_error(f):
+    with pytest.raises(TypeError, match="real"):
+        f(np.array([[1.0, 2.0j], [3.0, 4.0]]))
