@@ -122,6 +122,17 @@ def sym2_eig(a, b, c):
     return l1, l2, _pick(iso, 1.0, x / nrm), _pick(iso, 0.0, y / nrm)
 
 
+#: eigenvalues of ``J J^T`` below this fraction of the largest are rounding (singular values
+#: below 1e-7 of the largest cannot be told from 0 through the Gram matrix): they count as 0
+GRAM_RTOL = 1e-14
+
+
+def _gram_eig2(J):
+    """``sym2_eig`` of ``J J^T`` for a ``2 x n`` matrix or a stack, with the rounding-level eigenvalue set to 0."""
+    l1, l2, x, y = sym2_eig(*_gram2(J))
+    return l1, _pick(l2 > GRAM_RTOL * l1, l2, 0.0), x, y
+
+
 def _singular_values2(l1, l2):
     """Singular values ``(..., 2)`` of a ``2 x n`` matrix from the eigenvalues of ``J J^T`` (rounding clipped at 0)."""
     return np.sqrt(np.maximum(np.stack([l1, l2], axis=-1), 0.0))
@@ -132,7 +143,7 @@ def _svd2(J):
 
     From :func:`sym2_eig` of ``J J^T``; ``Vt``'s rows are ``J^T u_i / s_i`` (0 where ``s_i = 0``).
     """
-    l1, l2, x, y = sym2_eig(*_gram2(J))
+    l1, l2, x, y = _gram_eig2(J)
     U = np.empty(np.shape(l1) + (2, 2))
     U[..., 0, 0], U[..., 1, 0], U[..., 0, 1], U[..., 1, 1] = x, y, -y, x
     s = _singular_values2(l1, l2)
@@ -150,7 +161,7 @@ def _pinv_apply(J, E, rcond, want_sv=False):
     """``(J+ E, singular values or None)`` with the truncated ``J+``; ``J (..., m, n)``, ``E (..., m)``; no checks."""
     if J.shape[-2] == 2:
         # J J^T = U diag(s^2) U^T, and J+ E = J^T U diag(1 / s^2) U^T E: the rule on s^2 is the rule on s
-        l1, l2, x, y = sym2_eig(*_gram2(J))
+        l1, l2, x, y = _gram_eig2(J)
         i1 = _kept_inverse(l1, l1, rcond * rcond)
         i2 = _kept_inverse(l2, l1, rcond * rcond)
         e0, e1 = _rows2(E)
@@ -317,7 +328,8 @@ def pinv_solve(A, b, rcond: float = 1e-3) -> np.ndarray:
     The least-squares solution of minimum norm of ``A x = b`` (for the truncated ``A``);
     the step ``L = J+ E`` of the lecture's solver. Accepts stacks, batch first. For two
     rows it works on ``A A^T`` in closed form (fast, but a kept singular value ``s_i`` is
-    only good to about ``eps (s_0 / s_i)^2`` relative: fine for the lecture's ``rcond``).
+    only good to about ``eps (s_0 / s_i)^2`` relative, and one below ``1e-7 s_0`` counts as
+    0, see :data:`GRAM_RTOL`: fine for the lecture's ``rcond``).
 
     Parameters
     ----------
