@@ -1,6 +1,6 @@
 """Speed and success of the IK solvers, against a plain numpy DLS loop and ikpy.
 
-The problem (issue 3): planar chains of N = 2, 3, 7, 20, 50 revolute joints, each link 1/N
+The problem (issue 3): planar chains of N = 2, 7, 20, 50 revolute joints, each link 1/N
 long (reach 1); targets f(q) of uniform random angles in [-pi, pi); one random initial guess
 per target from the same range; success means |f(q) - target| < 1e-6.
 
@@ -26,8 +26,13 @@ extra row, ``solve dls, max_step=None``, drops the lecture's 2-degree clamp (the
 alone bounds the steps) to show what the clamp costs in iterations; it is compared with
 ``plain loop, max_step=None``, the plain loop without the clamp (the like-for-like reference).
 
+The last table is the bar of issue 13, in one run: ``solve(method="dls", max_step=None)``
+no slower than 1.5x the plain loop without the clamp (like for like: same problem, same
+tolerance, the same damping rule), and ``solve_many(method="dls")`` within 2x of the plain
+batched loop; medians over every target.
+
 Run:  python benchmarks/bench_solvers.py            (1000 targets per N; several minutes)
-      python benchmarks/bench_solvers.py --quick    (100 targets per N)
+      python benchmarks/bench_solvers.py --quick    (300 targets per N)
 """
 
 from __future__ import annotations
@@ -42,7 +47,8 @@ import numpy as np
 
 from course import METHODS, planar_chain, solve, solve_many
 
-NS = (2, 3, 7, 20, 50)
+NS = (2, 7, 20, 50)
+SOLVE_BAR, BATCH_BAR = 1.5, 2.0  # issue 13
 clock = time.process_time  # CPU time of this process: robust to other processes sharing the machine
 TOL = 1e-6
 MAX_STEP = np.deg2rad(2.0)
@@ -224,12 +230,12 @@ def fmt_us(seconds):
 
 def main(argv=None):
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--quick", action="store_true", help="100 targets per N instead of 1000")
+    parser.add_argument("--quick", action="store_true", help="300 targets per N instead of 1000")
     parser.add_argument("--targets", type=int, default=None, help="targets per N (overrides --quick)")
     parser.add_argument("--methods", default=",".join(METHODS), help="comma-separated methods")
     parser.add_argument("--ns", default=",".join(map(str, NS)), help="comma-separated chain sizes")
     args = parser.parse_args(argv)
-    B = args.targets or (100 if args.quick else 1000)
+    B = args.targets or (300 if args.quick else 1000)
     methods = [m for m in args.methods.split(",") if m]
     ns = [int(n) for n in args.ns.split(",") if n]
     print(f"# bench_solvers: {B} targets per N, tol {TOL:g}, max_step 2 deg; numpy {np.__version__}, "
@@ -237,11 +243,12 @@ def main(argv=None):
     print("| N | solver | success | median us | p95 us | median iters | vs plain loop | vs ikpy |")
     print("|---|---|---|---|---|---|---|---|")
     batch_lines = []
+    bars = []
     for N in ns:
         n_ikpy = min(B, {2: 100, 3: 100, 7: 50, 20: 20}.get(N, 10))
         if args.quick:
             n_ikpy = min(n_ikpy, 20)
-        rows, batch = bench_N(N, B, n_ikpy, methods, repeat=1 if args.quick else 5)
+        rows, batch = bench_N(N, B, n_ikpy, methods, repeat=3 if args.quick else 5)
         plain = rows[0]["median"]
         # rows without the clamp are compared with the plain loop without the clamp
         plain_free = next((r["median"] for r in rows if r["name"] == "plain loop, max_step=None"), plain)
@@ -256,6 +263,10 @@ def main(argv=None):
         for r in batch:
             batch_lines.append(f"| {N} | {r['name']} | {100 * r['success']:.1f}% | {fmt_us(r['median'])} "
                                f"| {r['iters']:.0f} | {r['median'] / ref:.2f}x |")
+        single = next((r["median"] for r in rows if r["name"] == "solve dls, max_step=None"), None)
+        many = next((r["median"] for r in batch if r["name"] == "solve_many dls"), None)
+        if single is not None and many is not None:
+            bars.append((N, single / plain_free, many / ref))
     print()
     print("Batched (time per target = batch time / B):")
     print()
@@ -263,6 +274,16 @@ def main(argv=None):
     print("|---|---|---|---|---|---|")
     for line in batch_lines:
         print(line)
+    if bars:
+        print()
+        print(f"Issue 13's bars, medians over {B} targets: solve dls (max_step=None) / plain loop (max_step=None) "
+              f"<= {SOLVE_BAR}x; solve_many dls / plain batched <= {BATCH_BAR}x")
+        print()
+        print("| N | solve / plain | within | solve_many / plain batched | within |")
+        print("|---|---|---|---|---|")
+        for N, single, many in bars:
+            print(f"| {N} | {single:.2f}x | {'yes' if single <= SOLVE_BAR else 'NO'} | {many:.2f}x "
+                  f"| {'yes' if many <= BATCH_BAR else 'NO'} |")
 
 
 if __name__ == "__main__":

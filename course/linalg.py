@@ -91,9 +91,11 @@ def _rows2(E):
     return E[..., 0], E[..., 1]
 
 
-def _pair(y0, y1):
-    """``(..., 2)`` from two floats or two arrays: the inverse of :func:`_rows2`."""
-    return np.stack([y0, y1], axis=-1) if isinstance(y0, np.ndarray) else np.array([y0, y1])
+def _combine_rows(J, y0, y1):
+    """``J^T (y0, y1)`` for a ``2 x n`` matrix and two floats, or a stack and two arrays: the rows' combination."""
+    if isinstance(y0, np.ndarray):
+        return (np.stack([y0, y1], axis=-1)[..., None, :] @ J)[..., 0, :]
+    return np.array([y0, y1]) @ J
 
 
 def sym2_eig(a, b, c):
@@ -167,7 +169,7 @@ def _pinv_apply(J, E, rcond, want_sv=False):
         e0, e1 = _rows2(E)
         a1 = (x * e0 + y * e1) * i1
         a2 = (x * e1 - y * e0) * i2
-        L = _rmatvec(J, _pair(a1 * x - a2 * y, a1 * y + a2 * x))
+        L = _combine_rows(J, a1 * x - a2 * y, a1 * y + a2 * x)
         return L, (_singular_values2(l1, l2) if want_sv else None)
     U, s, Vt = np.linalg.svd(J, full_matrices=False)
     coef = _kept_inverse(s, s[..., :1], rcond) * np.einsum("...mk,...m->...k", U, E)

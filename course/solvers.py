@@ -97,7 +97,19 @@ import numpy as np
 
 from ._validate import as_finite, as_q, as_scalar
 from .chain import Chain
-from .linalg import _col, _dot, _gram2, _matvec, _null_space_apply, _pair, _pick, _pinv_apply, _rmatvec, _rows2, _svd2
+from .linalg import (
+    _col,
+    _combine_rows,
+    _dot,
+    _gram2,
+    _matvec,
+    _null_space_apply,
+    _pick,
+    _pinv_apply,
+    _rmatvec,
+    _rows2,
+    _svd2,
+)
 from .transforms import wrap_angle
 
 __all__ = [
@@ -271,11 +283,6 @@ class BatchResult:
 # One pose runs the same lines as a batch (the 2 x n closed forms then work on floats).
 # Locked joints arrive as zero columns of J; a step must give them l_i = 0.
 # ---------------------------------------------------------------------------------------
-def _floats(a):
-    """``a`` as a float array (arrays that are one pass through)."""
-    return a if type(a) is np.ndarray and a.dtype == np.float64 else np.asarray(a, dtype=float)
-
-
 def _singular_values(J):
     """Singular values of ``J`` (or of each matrix of a stack): the 2 x n closed form, else numpy's SVD."""
     if J.shape[-2] == 2:
@@ -312,7 +319,8 @@ def pinv_step(J, E, *, rcond: float = 1e-3, want_sv: bool = False):
     >>> pinv_step(J, np.array([-0.5, 0.0]))[0]   # E along the arm: nothing to do
     array([0., 0.])
     """
-    J, E = _floats(J), _floats(E)
+    J = J if type(J) is np.ndarray and J.dtype == np.float64 else np.asarray(J, dtype=float)
+    E = E if type(E) is np.ndarray and E.dtype == np.float64 else np.asarray(E, dtype=float)
     return _pinv_apply(J, E, rcond, want_sv)
 
 
@@ -328,7 +336,8 @@ def transpose_step(J, E, *, rcond: float = 1e-3, want_sv: bool = False):
     >>> transpose_step(J, np.array([1.0, 0.0]))[0]
     array([1., 0.])
     """
-    J, E = _floats(J), _floats(E)
+    J = J if type(J) is np.ndarray and J.dtype == np.float64 else np.asarray(J, dtype=float)
+    E = E if type(E) is np.ndarray and E.dtype == np.float64 else np.asarray(E, dtype=float)
     g = _rmatvec(J, E)
     Jg = _matvec(J, g)
     den = _dot(Jg, Jg)
@@ -358,14 +367,15 @@ def dls_step(J, E, *, rcond: float = 1e-3, want_sv: bool = False, damping: float
     >>> dls_step(J, np.array([0.1, 0.0]), damping=0.0, min_damping=0.0)[0]
     array([0.1, 0. ])
     """
-    J, E = _floats(J), _floats(E)
+    J = J if type(J) is np.ndarray and J.dtype == np.float64 else np.asarray(J, dtype=float)
+    E = E if type(E) is np.ndarray and E.dtype == np.float64 else np.asarray(E, dtype=float)
     if J.shape[-2] == 2:  # (J J^T + lambda^2 I) y = E solved in closed form: floats for one J
         e0, e1 = _rows2(E)
         lam2 = damping * (e0 * e0 + e1 * e1) + min_damping * min_damping
         a, b, c = _gram2(J)
         a, c = a + lam2, c + lam2
         det = a * c - b * b
-        L = _rmatvec(J, _pair((c * e0 - b * e1) / det, (a * e1 - b * e0) / det))
+        L = _combine_rows(J, (c * e0 - b * e1) / det, (a * e1 - b * e0) / det)
     else:
         lam2 = damping * np.einsum("...m,...m->...", E, E) + min_damping * min_damping
         A = J @ np.swapaxes(J, -1, -2) + _col(lam2)[..., None] * np.eye(J.shape[-2])
@@ -392,7 +402,8 @@ def sdls_step(J, E, *, rcond: float = 1e-3, want_sv: bool = False, gamma_max: fl
     >>> sdls_step(J, np.array([0.1, -0.2]))[0]
     array([ 0.1, -0.2])
     """
-    J, E = _floats(J), _floats(E)
+    J = J if type(J) is np.ndarray and J.dtype == np.float64 else np.asarray(J, dtype=float)
+    E = E if type(E) is np.ndarray and E.dtype == np.float64 else np.asarray(E, dtype=float)
     m = J.shape[-2]
     U, s, Vt = _svd2(J) if m == 2 else np.linalg.svd(J, full_matrices=False)
     if blocks is None:
@@ -487,14 +498,11 @@ class _Problem:
         self.link = link
         self.orientation = orientation  # None, (B,) angles, or (B, 3, 3)
         self.ow = orientation_weight
-        d = chain.dim
-        self.m = d + (0 if orientation is None else (1 if d == 2 else 3))
-        self.blocks = (slice(0, d),) if orientation is None else (slice(0, d), slice(d, self.m))
         self.use_limits = limits
         self.has_limits = limits and chain.has_limits
-        self.lo, self.hi = chain.limits[:, 0], chain.limits[:, 1]
+        self.lo, self.hi = chain.limits.T
         self.plain = link is None and orientation is None
-        if orientation is not None and d == 2:
+        if orientation is not None and chain.dim == 2:
             self._Jw = orientation_weight * chain.angular_jacobian(np.zeros(chain.n))  # (1, n), constant in 2D
 
     @property
@@ -928,6 +936,10 @@ def _propose(method, problem, cfg, rows, record, clamps):
             L = _clamp(L, cap)
         if has_limits and record:  # for the history: which joints sit on a limit
             locked = (q + L <= problem.lo) | (q + L >= problem.hi)
+    elif cfg.q_pref is None and not has_limits:  # the first pass of _jacobian_step is its last
+        L, s = method.step(rows.J, rows.E, rcond=cfg.rcond, want_sv=record, **cfg.options)
+        if clamps:
+            L = _clamp(L, cap)
     else:
         L, locked, s, L_task = _jacobian_step(method, problem, cfg, q, rows.E, rows.J, cap, rows.q_pref(cfg),
                                               record, clamps)
@@ -939,18 +951,14 @@ def _propose(method, problem, cfg, rows, record, clamps):
 
 def _jacobian_step(method, problem, cfg, q, E, J, cap, q_pref, record, clamps):
     """``L`` of a Jacobian method for one pose (1-D) or a batch, with the preference, the limits and the clamp."""
-    want_sv = record and method.kind == "jacobian"
     has_limits = problem.has_limits
-    if q_pref is None and not has_limits:  # the common case: the first pass of the loop below is the last
-        L, s = method.step(J, E, rcond=cfg.rcond, want_sv=want_sv, **cfg.options)
-        return (_clamp(L, cap) if clamps else L), None, s, None
     C = None
     if q_pref is not None:
         C = cfg.weights * (q - (q_pref[0] if len(q_pref) == 1 else q_pref))  # lecture: C_i = w_i (Q_i - Qpref_i)
     free = Lfix = L_task = None
     Ef, Jf = E, J
     for _ in range(problem.n + 1):
-        L, s = method.step(Jf, Ef, rcond=cfg.rcond, want_sv=want_sv, **cfg.options)
+        L, s = method.step(Jf, Ef, rcond=cfg.rcond, want_sv=record, **cfg.options)
         if C is not None:
             L_task = L if free is None else np.where(free, L, Lfix)
             # lecture: L = J+ E + (J+ J - I) C, the change C projected on the null space of J
@@ -1003,7 +1011,7 @@ def _try(problem, q, L, targets):
     if problem.has_limits:
         qn = np.minimum(np.maximum(qn, problem.lo), problem.hi)
     E, J = problem.evaluate(qn, targets)
-    return qn, E, J, _norms(E)
+    return qn, E, J, (math.sqrt(E @ E) if E.ndim == 1 else _norms(E))
 
 
 def _backtrack(problem, cfg, rows, L, L_task, qn, En, Jn, errn):
@@ -1222,6 +1230,18 @@ def _vector(value, n, name):
     return as_finite(value, name, shape=(n,))
 
 
+def _check_far(targets, name):
+    """Refuse coordinates beyond :data:`MAX_DISTANCE`: squared, they would overflow."""
+    if len(targets) == 1:
+        t = targets[0]
+        if t.dot(t) <= MAX_DISTANCE * MAX_DISTANCE:
+            return
+    far = float(np.maximum.reduce(np.abs(targets), axis=None)) if len(targets) else 0.0
+    if far > MAX_DISTANCE:
+        raise ValueError(f"{name} must have coordinates within +-{MAX_DISTANCE:g} (the solver squares distances), "
+                         f"got {far:.3g}")
+
+
 def _get_method(method) -> Method:
     if isinstance(method, Method):
         return method
@@ -1245,9 +1265,10 @@ LOOP_DEFAULTS = dict(
 
 def _prepare(chain, method, targets, *, tol, max_iter, max_step, rcond, limits, q_pref, weights, link, orientation,
              orientation_weight, loop, options, batch):
-    """Check every argument but the starts; returns the method, the settings and the problem."""
-    if not isinstance(chain, Chain):
-        raise TypeError(f"chain must be a course.Chain, got {type(chain).__name__}")
+    """Check every argument but the chain (checked by the caller) and the starts.
+
+    Returns the method, the settings and the problem.
+    """
     m = _get_method(method)
     options = m.check_options(options) if options else {}
     B = len(targets)
@@ -1317,10 +1338,7 @@ def _prepare(chain, method, targets, *, tol, max_iter, max_step, rcond, limits, 
                 raise ValueError("orientation must be a rotation matrix (orthonormal, det +1)")
     if m.name == "fabrik" and (chain.dim != 2 or not chain.all_revolute):
         raise ValueError("method 'fabrik' needs a planar chain of revolute joints")
-    far = float(np.maximum.reduce(np.abs(targets), axis=None)) if B else 0.0
-    if far > MAX_DISTANCE:
-        raise ValueError(f"{'targets' if batch else 'target'} must have coordinates within +-{MAX_DISTANCE:g} "
-                         f"(the solver squares distances), got {far:.3g}")
+    _check_far(targets, "targets" if batch else "target")
     cfg = _Settings(tol, max_iter, max_step, rcond, q_pref, weights, options, loop)
     return m, cfg, _Problem(chain, targets, link, orientation, ow, bool(limits))
 
@@ -1457,7 +1475,7 @@ def solve(chain, target, q0, method="pinv", *, tol=1e-6, max_iter=None, max_step
     """
     if not isinstance(chain, Chain):
         raise TypeError(f"chain must be a course.Chain, got {type(chain).__name__}")
-    target = _vector(target, chain.dim, "target").reshape(1, chain.dim)
+    target = _vector(target, chain.dim, "target")[None]
     q0 = _vector(q0, chain.n, "q0") if type(q0) is np.ndarray else as_q(q0, chain.n, "q0", batch=False)
     loop = _loop_options(method_options, perturbation, max_perturbations, patience, progress_rtol, max_halvings,
                          minimum_rtol)
@@ -1481,9 +1499,10 @@ def solve(chain, target, q0, method="pinv", *, tol=1e-6, max_iter=None, max_step
         s0 = _singular_values(J) if m.kind == "jacobian" else None
         history.append(Step(q0.copy(), _norms(E), np.zeros(chain.n), (), s0))
     ((_, q, err, iterations, code),) = _run(m, problem, q0[None], cfg, on_step)
-    code = int(code) if isinstance(code, int) else int(code[0])
-    return IKResult(q=q.copy(), success=code == _CONVERGED, iterations=iterations, error=err,
-                    reason=_REASON_OF_CODE[code], history=tuple(history))
+    code = code if isinstance(code, int) else int(code[0])
+    return IKResult(q=q if iterations else q.copy(),  # (without a step, q is still the caller's q0)
+                    success=code == _CONVERGED, iterations=iterations, error=err, reason=_REASON_OF_CODE[code],
+                    history=tuple(history))
 
 
 def solve_many(chain, targets, q0, method="pinv", *, tol=1e-6, max_iter=None, max_step=DEFAULT_MAX_STEP,
