@@ -1222,23 +1222,25 @@ def _run(method, problem, Q0, cfg, on_step=None):
 # ---------------------------------------------------------------------------------------
 # Public entry points
 # ---------------------------------------------------------------------------------------
-def _vector(value, n, name):
-    """A finite float vector of length n: arrays that already are one pass through without a copy (never written)."""
-    if type(value) is np.ndarray and value.dtype == np.float64 and value.shape == (n,) and \
-            math.isfinite(value.dot(value)):
-        return value
-    return as_finite(value, name, shape=(n,))
+def _vector(value, n, name, bound=math.inf):
+    """A finite float vector of length n with no coordinate beyond ``bound``.
+
+    Arrays that already are one pass through without a copy (never written).
+    """
+    if type(value) is np.ndarray and value.dtype == np.float64 and value.shape == (n,):
+        lo, hi = np.minimum.reduce(value), np.maximum.reduce(value)
+        if math.isfinite(hi - lo) and -bound <= lo and hi <= bound:
+            return value
+    value = as_finite(value, name, shape=(n,))
+    _check_far(value, name, bound)
+    return value
 
 
-def _check_far(targets, name):
-    """Refuse coordinates beyond :data:`MAX_DISTANCE`: squared, they would overflow."""
-    if len(targets) == 1:
-        t = targets[0]
-        if t.dot(t) <= MAX_DISTANCE * MAX_DISTANCE:
-            return
-    far = float(np.maximum.reduce(np.abs(targets), axis=None)) if len(targets) else 0.0
-    if far > MAX_DISTANCE:
-        raise ValueError(f"{name} must have coordinates within +-{MAX_DISTANCE:g} (the solver squares distances), "
+def _check_far(targets, name, bound=MAX_DISTANCE):
+    """Refuse coordinates beyond ``bound`` (:data:`MAX_DISTANCE`: squared, they would overflow)."""
+    far = float(np.maximum.reduce(np.abs(targets), axis=None)) if targets.size else 0.0
+    if far > bound:
+        raise ValueError(f"{name} must have coordinates within +-{bound:g} (the solver squares distances), "
                          f"got {far:.3g}")
 
 
@@ -1263,12 +1265,14 @@ LOOP_DEFAULTS = dict(
 )
 
 
-def _prepare(chain, method, targets, *, tol, max_iter, max_step, rcond, limits, q_pref, weights, link, orientation,
-             orientation_weight, loop, options, batch):
-    """Check every argument but the chain (checked by the caller) and the starts.
+def _prepare(chain, method, targets, batch, options, tol, max_iter, max_step, rcond, limits, q_pref, weights, link,
+             orientation, orientation_weight, loop):
+    """Check the arguments of solve and solve_many but the chain (checked by the caller) and the starts.
 
-    Returns the method, the settings and the problem.
+    ``loop`` is the loop's keywords in the order of :data:`LOOP_DEFAULTS`. Returns the
+    method, the settings and the problem.
     """
+    loop = _loop_options(options, *loop)
     m = _get_method(method)
     options = m.check_options(options) if options else {}
     B = len(targets)
@@ -1338,7 +1342,8 @@ def _prepare(chain, method, targets, *, tol, max_iter, max_step, rcond, limits, 
                 raise ValueError("orientation must be a rotation matrix (orthonormal, det +1)")
     if m.name == "fabrik" and (chain.dim != 2 or not chain.all_revolute):
         raise ValueError("method 'fabrik' needs a planar chain of revolute joints")
-    _check_far(targets, "targets" if batch else "target")
+    if batch:  # (solve checks its target as it converts it)
+        _check_far(targets, "targets")
     cfg = _Settings(tol, max_iter, max_step, rcond, q_pref, weights, options, loop)
     return m, cfg, _Problem(chain, targets, link, orientation, ow, bool(limits))
 
@@ -1364,7 +1369,7 @@ def _loop_options(options, *values):
     The deprecated ``unreachable_rtol`` (in ``options``) is taken as ``minimum_rtol``.
     """
     if "unreachable_rtol" in options:
-        warnings.warn("unreachable_rtol is deprecated: it is now minimum_rtol", DeprecationWarning, stacklevel=3)
+        warnings.warn("unreachable_rtol is deprecated: it is now minimum_rtol", DeprecationWarning, stacklevel=4)
         values = values[:-1] + (options.pop("unreachable_rtol"),)
     if all(map(operator.is_, values, _LOOP_DEFAULT_VALUES)):  # the defaults are known good
         return values
@@ -1475,15 +1480,11 @@ def solve(chain, target, q0, method="pinv", *, tol=1e-6, max_iter=None, max_step
     """
     if not isinstance(chain, Chain):
         raise TypeError(f"chain must be a course.Chain, got {type(chain).__name__}")
-    target = _vector(target, chain.dim, "target")[None]
+    target = _vector(target, chain.dim, "target", MAX_DISTANCE)[None]
     q0 = _vector(q0, chain.n, "q0") if type(q0) is np.ndarray else as_q(q0, chain.n, "q0", batch=False)
-    loop = _loop_options(method_options, perturbation, max_perturbations, patience, progress_rtol, max_halvings,
-                         minimum_rtol)
-    m, cfg, problem = _prepare(
-        chain, method, target, tol=tol, max_iter=max_iter, max_step=max_step, rcond=rcond, limits=limits,
-        q_pref=q_pref, weights=weights, link=link, orientation=orientation, orientation_weight=orientation_weight,
-        loop=loop, options=method_options, batch=False,
-    )
+    m, cfg, problem = _prepare(chain, method, target, False, method_options, tol, max_iter, max_step, rcond, limits,
+                               q_pref, weights, link, orientation, orientation_weight, (perturbation, max_perturbations,
+                               patience, progress_rtol, max_halvings, minimum_rtol))
     if problem.has_limits and not chain.within_limits(q0):
         bad = [i for i in range(chain.n) if not chain.limits[i, 0] <= q0[i] <= chain.limits[i, 1]]
         raise ValueError(f"q0 must be within the joint limits (limits=True); joints {bad} are outside: "
@@ -1548,13 +1549,9 @@ def solve_many(chain, targets, q0, method="pinv", *, tol=1e-6, max_iter=None, ma
         q0 = np.broadcast_to(q0, (B, chain.n)).copy()
     elif q0.shape[0] != B:
         raise ValueError(f"q0 must have shape ({chain.n},) or ({B}, {chain.n}) for {B} targets, got {q0.shape}")
-    loop = _loop_options(method_options, perturbation, max_perturbations, patience, progress_rtol, max_halvings,
-                         minimum_rtol)
-    m, cfg, problem = _prepare(
-        chain, method, targets, tol=tol, max_iter=max_iter, max_step=max_step, rcond=rcond, limits=limits,
-        q_pref=q_pref, weights=weights, link=link, orientation=orientation, orientation_weight=orientation_weight,
-        loop=loop, options=method_options, batch=True,
-    )
+    m, cfg, problem = _prepare(chain, method, targets, True, method_options, tol, max_iter, max_step, rcond, limits,
+                               q_pref, weights, link, orientation, orientation_weight, (perturbation, max_perturbations,
+                               patience, progress_rtol, max_halvings, minimum_rtol))
     if problem.has_limits and B and not np.all(chain.within_limits(q0)):
         bad = np.flatnonzero(~chain.within_limits(q0)).tolist()
         raise ValueError(f"q0 must be within the joint limits (limits=True); rows {bad[:10]} are outside")
