@@ -24,10 +24,11 @@ _LAZY = {
     "two_link": "analytic", "three_link": "analytic", "closest_solution": "analytic", "TwoLink": "analytic",
     "ThreeLink": "analytic",
     # linalg
-    "svd": "linalg", "pinv": "linalg", "null_space_projector": "linalg",
+    "svd": "linalg", "pinv": "linalg", "null_space_projector": "linalg", "pinv_solve": "linalg",
+    "null_space_step": "linalg",
     # solvers
     "solve": "solvers", "solve_many": "solvers", "IKResult": "solvers", "BatchResult": "solvers",
-    "METHODS": "solvers",
+    "METHODS": "solvers", "REASONS": "solvers",
     # picking
     "perspective": "picking", "ortho": "picking", "look_at": "picking", "project": "picking",
     "unproject": "picking", "pick_matrix": "picking", "Ray": "picking", "ray_through_pixel": "picking",

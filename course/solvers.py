@@ -130,6 +130,7 @@ __all__ = [
     "fabrik_sweep",
     "DEFAULT_MAX_STEP",
     "NOISE_RTOL",
+    "MAX_DISTANCE",
 ]
 
 #: The lecture's clamp: "garder pas < 2 degres", in radians.
@@ -796,8 +797,9 @@ METHODS = {
 
 
 # ---------------------------------------------------------------------------------------
-# The loop. Its state is batch first, (b, ...) for the b rows still running; each phase
-# runs one pose (b == 1) as 1-D arrays and numpy scalars, on the same lines of code.
+# The loop. Its state is batch first, (b, ...) for the b rows still running, or one pose's
+# (1-D arrays and floats) for a single target: the phases run both on the same lines of
+# code, and the few written for batches only (stalls, probes) lift one pose to a batch.
 # ---------------------------------------------------------------------------------------
 class _Settings:
     """The loop's settings, checked (a plain class: it is made at every solve)."""
