@@ -77,10 +77,10 @@ def _dot(a, b):
 
 def _gram2(J):
     """The entries ``a, b, c`` of ``J J^T = [[a, b], [b, c]]`` of a ``2 x n`` matrix (floats) or a stack (arrays)."""
-    G = J @ np.swapaxes(J, -1, -2)
     if J.ndim == 2:
-        (a, b), (_, c) = G.tolist()
+        (a, b), (_, c) = (J @ J.T).tolist()
         return a, b, c
+    G = J @ np.swapaxes(J, -1, -2)  # the same products: a stack's matmul is each matrix's
     return G[..., 0, 0], G[..., 0, 1], G[..., 1, 1]
 
 
@@ -112,16 +112,27 @@ def sym2_eig(a, b, c):
     (array([3., 4.]), array([1., 4.]), array([0., 1.]), array([1., 0.]))
     """
     half = 0.5 * (a + c)
-    r = np.hypot(0.5 * (a - c), b)
+    r = _hypot(0.5 * (a - c), b)
     l1, l2 = half + r, half - r
     # two forms of the eigenvector of l1, (l1 - c, b) and (b, l1 - a): the larger one is accurate
     x1, y1, x2, y2 = l1 - c, b, b, l1 - a
     use1 = abs(x1) + abs(y1) >= abs(x2) + abs(y2)
     x, y = _pick(use1, x1, x2), _pick(use1, y1, y2)
-    nrm = np.hypot(x, y)
+    nrm = _hypot(x, y)
     iso = nrm == 0.0  # a multiple of I: any basis is an eigenbasis
     nrm = _pick(iso, 1.0, nrm)
     return l1, l2, _pick(iso, 1.0, x / nrm), _pick(iso, 0.0, y / nrm)
+
+
+def _hypot(x, y):
+    """``sqrt(x^2 + y^2)`` without overflow, by the same operations on floats and on arrays.
+
+    (math.hypot and numpy.hypot round differently; this is neither, and is the same bits for both.)
+    """
+    scale = abs(x) + abs(y)
+    scale = _pick(scale > 0.0, scale, 1.0)
+    x, y = x / scale, y / scale
+    return scale * (np.sqrt(x * x + y * y) if isinstance(scale, np.ndarray) else math.sqrt(x * x + y * y))
 
 
 #: eigenvalues of ``J J^T`` below this fraction of the largest are rounding (singular values

@@ -102,12 +102,14 @@ from .linalg import (
     _combine_rows,
     _dot,
     _gram2,
+    _gram_eig2,
     _matvec,
     _null_space_apply,
     _pick,
     _pinv_apply,
     _rmatvec,
     _rows2,
+    _singular_values2,
     _svd2,
 )
 from .transforms import wrap_angle
@@ -406,19 +408,53 @@ def sdls_step(J, E, *, rcond: float = 1e-3, want_sv: bool = False, gamma_max: fl
     J = J if type(J) is np.ndarray and J.dtype == np.float64 else np.asarray(J, dtype=float)
     E = E if type(E) is np.ndarray and E.dtype == np.float64 else np.asarray(E, dtype=float)
     m = J.shape[-2]
-    U, s, Vt = _svd2(J) if m == 2 else np.linalg.svd(J, full_matrices=False)
+    if m == 2 and (blocks is None or len(blocks) == 1):
+        return _sdls2(J, E, gamma_max, want_sv)
+    U, s, Vt = np.linalg.svd(J, full_matrices=False)
     if blocks is None:
         blocks = (slice(0, m),)
     alpha = np.einsum("...mk,...m->...k", U, E)
-    N = sum(np.linalg.norm(U[..., b, :], axis=-2) for b in blocks)  # (..., k)
-    rho = np.stack([np.linalg.norm(J[..., b, :], axis=-2) for b in blocks], axis=0)  # (l, ..., n)
+    N = sum(_column_norms(U[..., b, :]) for b in blocks)  # (..., k)
+    rho = np.stack([_column_norms(J[..., b, :]) for b in blocks], axis=0)  # (l, ..., n)
     keep = s > 1e-12 * s[..., :1]
     s_safe = np.where(keep, s, 1.0)
     M = np.einsum("...kn,l...n->...k", np.abs(Vt), rho) / s_safe
     gamma = gamma_max * np.minimum(1.0, np.where(M > 0, N / np.where(M > 0, M, 1.0), 1.0))
     phi = (np.where(keep, alpha / s_safe, 0.0))[..., :, None] * Vt  # (..., k, n)
     phi = _clamp(phi, gamma)
-    return _clamp(np.sum(phi, axis=-2), gamma_max), (s if want_sv else None)
+    return _clamp(np.add.reduce(phi, axis=-2), gamma_max), (s if want_sv else None)
+
+
+def _sdls2(J, E, gamma_max, want_sv):
+    """:func:`sdls_step` for ``2 x n`` Jacobians and one effector, in closed form (floats for one pose).
+
+    The singular directions are the eigenvectors ``u`` of ``J J^T`` (:func:`course.linalg.sym2_eig`),
+    ``v = J^T u / s``, and ``N = |u| = 1``: the same formula, direction by direction.
+    """
+    l1, l2, x, y = _gram_eig2(J)
+    sqrt = np.sqrt if isinstance(l1, np.ndarray) else math.sqrt
+    s1, s2 = sqrt(l1), sqrt(l2)
+    e0, e1 = _rows2(E)
+    rho = _column_norms(J)  # |J_j|, the end-point motion per unit of joint j
+    L = 0.0
+    for ux, uy, si in ((x, y, s1), (-y, x, s2)):
+        keep = si > 1e-12 * s1
+        inv = _pick(keep, 1.0 / _pick(keep, si, 1.0), 0.0)
+        v = _combine_rows(J, ux * inv, uy * inv)  # v_i = J^T u_i / s_i
+        M = np.add.reduce(np.abs(v) * rho, axis=-1) * inv
+        gamma = gamma_max * _pick(M > 1.0, 1.0 / _pick(M > 1.0, M, 1.0), 1.0)
+        L = L + _clamp(v * _col((ux * e0 + uy * e1) * inv), gamma)
+    return _clamp(L, gamma_max), (_singular_values2(l1, l2) if want_sv else None)
+
+
+def _column_norms(A):
+    """The norms of the columns of ``A (..., m, n)``: ``(..., n)``."""
+    return np.sqrt(np.add.reduce(A * A, axis=-2))
+
+
+def _anywhere(mask):
+    """``mask.any()`` for a mask or a numpy bool (the scalar's ``any`` is a slow Python call)."""
+    return bool(mask.any()) if isinstance(mask, np.ndarray) else bool(mask)
 
 
 def _clamp(L, cap):
@@ -427,11 +463,13 @@ def _clamp(L, cap):
     >>> _clamp(np.array([0.5, -2.0]), 1.0)
     array([ 0.25, -1.  ])
     """
-    mx = np.abs(L).max(axis=-1)
+    mx = np.maximum.reduce(np.abs(L), axis=-1)
+    if not isinstance(mx, np.ndarray):  # one step: a float test (rows below compute the same product)
+        return L * (cap / mx) if mx > cap else L
     over = mx > cap
     if not over.any():
         return L
-    return L * _col(_pick(over, cap / _pick(over, mx, 1.0), 1.0))
+    return L * np.where(over, cap / np.where(over, mx, 1.0), 1.0)[..., None]
 
 
 # ---------------------------------------------------------------------------------------
@@ -977,7 +1015,7 @@ def _jacobian_step(method, problem, cfg, q, E, J, cap, q_pref, record, clamps):
         viol = over | under
         if free is not None:
             viol &= free
-        if not viol.any():
+        if not _anywhere(viol):
             break
         # lecture: zero the columns of the joints that would leave, recompute J+, force l_i = 0 for them;
         # here each such joint is moved onto its bound (l_i = bound - q_i, subtracted from E first)
@@ -999,11 +1037,11 @@ def _trust_region(L, L_prev, cap, max_step):
     """
     dot = _dot(L, L_prev)
     rev = dot < 0.0
-    if rev.any():
+    if _anywhere(rev):
         rev = rev & (dot * dot > 0.25 * _dot(L, L) * _dot(L_prev, L_prev))
-    if not rev.any():
+    if not _anywhere(rev):
         return L, (min(max_step, 2.0 * cap) if isinstance(cap, float) else np.minimum(max_step, 2.0 * cap))
-    cap = _pick(rev, 0.5 * np.minimum(cap, np.abs(L).max(axis=-1)), np.minimum(max_step, 2.0 * cap))
+    cap = _pick(rev, 0.5 * np.minimum(cap, np.maximum.reduce(np.abs(L), axis=-1)), np.minimum(max_step, 2.0 * cap))
     return _clamp(L, _pick(rev, cap, math.inf)), cap  # only the reversing rows: a row is what it is alone
 
 
