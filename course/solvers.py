@@ -13,10 +13,11 @@ step ``L`` and one loop owning everything else::
 
 There is one loop, :func:`_run`, for a batch of any size: :func:`solve_many` runs it on all
 its targets at once, :func:`solve` on a batch of one, recording its history through a
-callback. Speed lives in the kernels, not in a second loop: each phase (the step, the
-clamp, the trust region, the evaluation) runs the same lines on a single pose, where
-numpy's scalars and the ``2 x n`` closed forms of :mod:`course.linalg` are fast, as on a
-batch of poses.
+callback. Speed lives in the kernels, not in a second loop: a single target's state is one
+pose's (1-D arrays and floats), and each phase (the step, the clamp, the trust region, the
+evaluation) runs the same lines on it as on a batch, the ``2 x n`` closed forms of
+:mod:`course.linalg` then working on Python floats. Both forms do the same floating-point
+operations, so each row of :func:`solve_many` is, to the bit, what :func:`solve` gives.
 
 What the loop adds to the lecture, each documented where it is done:
 
