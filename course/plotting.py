@@ -21,6 +21,7 @@ from matplotlib import animation as mpl_animation
 from matplotlib.patches import Arc, Ellipse
 
 from ._validate import as_finite, as_q
+from .geometry import box_corners, capsule_frame
 
 __all__ = [
     "draw_chain",
@@ -299,7 +300,8 @@ def update_chain(artists, chain, q, *, on_limit=None, joint_color: str = JOINT_C
     pts = P[:npts]
     if chain.dim == 3:
         links.set_data_3d(P[:, 0], P[:, 1], P[:, 2])
-        joints._offsets3d = (pts[:, 0], pts[:, 1], pts[:, 2])  # how mplot3d scatters are moved
+        joints.set_offsets(pts[:, :2])  # a 3D scatter moves by its xy offsets, then its z
+        joints.set_3d_properties(pts[:, 2], "z")
     else:
         links.set_data(P[:, 0], P[:, 1])
         joints.set_offsets(pts)
@@ -326,7 +328,8 @@ def update_target(artist, target):
     elif hasattr(artist, "set_data"):
         artist.set_data([t[0]], [t[1]])
     elif t.size == 3:
-        artist._offsets3d = ([t[0]], [t[1]], [t[2]])
+        artist.set_offsets([t[:2]])
+        artist.set_3d_properties([t[2]], "z")
     else:
         artist.set_offsets([t[:2]])
     return artist
@@ -395,16 +398,10 @@ def primitive_outline(primitive, *, segments: int = 24) -> list:
         e = np.eye(3) * primitive.radius
         return [primitive.center + c * e[i] + s * e[j] for i, j in ((0, 1), (1, 2), (0, 2))]
     if kind == "box":
-        lo, hi = primitive.lo, primitive.hi
-        corners = np.array(np.meshgrid(*zip(lo, hi, strict=True), indexing="ij")).reshape(3, -1).T
-        return [corners[[a, b]] for a in range(8) for b in range(a + 1, 8) if bin(a ^ b).count("1") == 1]
+        return _box_edges(primitive.lo, primitive.hi)
     if kind == "capsule":
         a, b, r = primitive.a, primitive.b, primitive.radius
-        w = b - a
-        w = w / np.linalg.norm(w) if np.linalg.norm(w) > 0 else np.array([0.0, 0.0, 1.0])
-        u = np.cross(w, [1.0, 0.0, 0.0] if abs(w[0]) < 0.9 else [0.0, 1.0, 0.0])
-        u /= np.linalg.norm(u)
-        v = np.cross(w, u)
+        _, u, v = capsule_frame(a, b)
         lines = [np.array([a, b])] + [p + r * (c * u + s * v) for p in (a, b)]
         return lines + [np.array([a, b]) + r * d for d in (u, -u, v, -v)]
     if kind == "segment2d":
@@ -413,9 +410,9 @@ def primitive_outline(primitive, *, segments: int = 24) -> list:
 
 
 def _box_edges(lo, hi):
-    from types import SimpleNamespace
-
-    return primitive_outline(SimpleNamespace(kind="box", lo=np.asarray(lo), hi=np.asarray(hi)))
+    """The 12 edges (2, 3) of a box: pairs of corners whose indices differ by one bit."""
+    corners = box_corners(lo, hi)
+    return [corners[[a, b]] for a in range(8) for b in range(a + 1, 8) if bin(a ^ b).count("1") == 1]
 
 
 def draw_scene(ax, root, *, camera=None, highlight=(), subtree: bool = True, bounds: int | None = None,

@@ -13,81 +13,33 @@
 
 from __future__ import annotations
 
-import json
 import os
 import shutil
-import signal
-import socket
-import subprocess
-import sys
 import tempfile
-import time
-import urllib.request
 from pathlib import Path
 
 import pytest
 
+from ..browser_support import (  # noqa: F401 (fixtures are used by name)
+    CHROMIUM_ARGS,
+    artifacts_dir,
+    chromium_path,
+    find_chromium,
+    free_port,
+    jupyter_env,
+    unavailable,
+)
+
 HERE = Path(__file__).resolve().parent
 REPO = HERE.parents[1]
-CHROMIUM_CANDIDATES = ("chromium", "chromium-browser", "google-chrome", "google-chrome-stable")
-CHROMIUM_ARGS = [
-    "--headless", "--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run",
-    "--disable-background-networking", "--disable-component-update", "--disable-sync",
-    "--disable-dev-shm-usage", "--force-device-scale-factor=1",
-]
-
-
-def _required() -> bool:
-    return os.environ.get("COURSE_REQUIRE_BROWSER", "") not in ("", "0")
-
-
-def _unavailable(reason: str):
-    """Skip on a student's machine; fail where the browser tests are required (CI)."""
-    if _required():
-        pytest.fail(f"COURSE_REQUIRE_BROWSER=1 but {reason}", pytrace=False)
-    pytest.skip(reason)
-
-
-def find_chromium() -> str | None:
-    """Path of a Chromium to drive: ``COURSE_CHROMIUM``, else /usr/bin/chromium or one on PATH."""
-    env = os.environ.get("COURSE_CHROMIUM")
-    if env:
-        return env if os.access(env, os.X_OK) else None
-    if os.access("/usr/bin/chromium", os.X_OK):
-        return "/usr/bin/chromium"
-    for name in CHROMIUM_CANDIDATES:
-        path = shutil.which(name)
-        if path:
-            return path
-    return None
-
-
-@pytest.fixture(scope="session")
-def chromium_path():
-    path = find_chromium()
-    if path is None:
-        _unavailable("no Chromium found (install Debian's: apt-get install chromium; or set COURSE_CHROMIUM)")
-    return path
-
-
-@pytest.fixture(scope="session")
-def artifacts_dir(tmp_path_factory) -> Path:
-    path = Path(os.environ.get("COURSE_ARTIFACTS") or tmp_path_factory.getbasetemp() / "browser-artifacts")
-    path.mkdir(parents=True, exist_ok=True)
-    return path
-
-
-def _free_port() -> int:
-    with socket.socket(socket.AF_INET, socket.SOCK_STREAM) as s:
-        s.bind(("127.0.0.1", 0))
-        return s.getsockname()[1]
 
 
 class Lab:
-    """A running JupyterLab: ``url`` (with no trailing slash), ``token``, ``root`` (the served copy)."""
+    """A running JupyterLab (a :class:`course.lab.LabServer`): ``url`` (no trailing slash), ``token``, ``root``."""
 
-    def __init__(self, url, token, root, log, proc):
-        self.url, self.token, self.root, self.log, self.proc = url, token, root, log, proc
+    def __init__(self, server):
+        self.server = server
+        self.url, self.token, self.root, self.log, self.proc = server.url, server.token, server.root, server.log, server.proc
 
     def notebook_url(self, name: str) -> str:
         """The notebook alone in a fresh workspace of its own (no tabs restored from another test)."""
@@ -95,22 +47,7 @@ class Lab:
         return f"{self.url}/lab/workspaces/{workspace}/tree/{name}?reset&token={self.token}"
 
     def log_tail(self, n: int = 40) -> str:
-        try:
-            return "\n".join(self.log.read_text(errors="replace").splitlines()[-n:])
-        except OSError:
-            return ""
-
-
-def _stop(proc: subprocess.Popen, timeout: float = 20.0) -> None:
-    """SIGTERM the lab we started (it shuts its kernels down); SIGKILL that PID only if it hangs."""
-    if proc.poll() is not None:
-        return
-    proc.send_signal(signal.SIGTERM)
-    try:
-        proc.wait(timeout=timeout)
-    except subprocess.TimeoutExpired:
-        proc.kill()
-        proc.wait(timeout=5)
+        return self.server.log_tail(n)
 
 
 @pytest.fixture(scope="session")
@@ -119,51 +56,24 @@ def lab(chromium_path):
     try:
         import jupyterlab  # noqa: F401
     except ImportError:
-        _unavailable("jupyterlab is not installed (pip install -e '.[test]')")
+        unavailable("jupyterlab is not installed (pip install -e '.[test]')")
     tmp = Path(tempfile.mkdtemp(prefix="course-lab-"))
     root = tmp / "root"
     root.mkdir()
     for nb in HERE.glob("*.ipynb"):
         shutil.copy(nb, root / nb.name)
-    env = dict(os.environ)
-    for var, sub in (("JUPYTER_CONFIG_DIR", "config"), ("JUPYTER_RUNTIME_DIR", "runtime"),
-                     ("IPYTHONDIR", "ipython"), ("MPLCONFIGDIR", "mpl")):
-        (tmp / sub).mkdir()
-        env[var] = str(tmp / sub)
-    (tmp / "config" / "labconfig").mkdir()
-    (tmp / "config" / "labconfig" / "page_config.json").write_text(
-        json.dumps({"disabledExtensions": {"@jupyterlab/apputils-extension:announcements": True}}))
-    env["PYTHONPATH"] = os.pathsep.join(p for p in (str(REPO), env.get("PYTHONPATH", "")) if p)
-    env.pop("MPLBACKEND", None)  # the notebook picks its backend (%matplotlib widget)
-    port = _free_port()
-    token = os.urandom(16).hex()
-    log = tmp / "lab.log"
-    cmd = [sys.executable, "-m", "jupyter", "lab", "--no-browser", "--ip=127.0.0.1", f"--port={port}",
-           f"--IdentityProvider.token={token}", f"--ServerApp.root_dir={root}", "--ServerApp.port_retries=0",
-           "--LabApp.news_url=None", "--LabApp.check_for_updates_class=jupyterlab.NeverCheckForUpdate"]
-    if hasattr(os, "geteuid") and os.geteuid() == 0:
-        cmd.append("--allow-root")
-    with open(log, "wb") as out:
-        proc = subprocess.Popen(cmd, cwd=root, env=env, stdout=out, stderr=subprocess.STDOUT)
-    url = f"http://127.0.0.1:{port}"
-    lab = Lab(url, token, root, log, proc)
+    env = jupyter_env(tmp, pythonpath=os.pathsep.join(p for p in (str(REPO), os.environ.get("PYTHONPATH")) if p))
+    from course.lab import start_lab  # the course command's own launcher (--allow-root only as root)
+
     try:
-        deadline = time.monotonic() + 60
-        while True:
-            if proc.poll() is not None:
-                pytest.fail(f"JupyterLab exited with code {proc.returncode}:\n{lab.log_tail()}", pytrace=False)
-            try:
-                with urllib.request.urlopen(f"{url}/api/status?token={token}", timeout=2) as r:
-                    if r.status == 200:
-                        break
-            except OSError:
-                pass
-            if time.monotonic() > deadline:
-                pytest.fail(f"JupyterLab did not answer on {url} within 60 s:\n{lab.log_tail()}", pytrace=False)
-            time.sleep(0.25)
-        yield lab
+        server = start_lab(root, port=free_port(), token=os.urandom(16).hex(), env=env, log=tmp / "lab.log")
+    except RuntimeError as exc:
+        shutil.rmtree(tmp, ignore_errors=True)
+        pytest.fail(str(exc), pytrace=False)
+    try:
+        yield Lab(server)
     finally:
-        _stop(proc)
+        server.stop()
         shutil.rmtree(tmp, ignore_errors=True)
 
 
@@ -173,7 +83,7 @@ def browser_context(chromium_path, tmp_path_factory):
     try:
         from playwright.sync_api import sync_playwright
     except ImportError:
-        _unavailable("the playwright Python package is not installed (pip install -e '.[test]')")
+        unavailable("the playwright Python package is not installed (pip install -e '.[test]')")
     profile = tmp_path_factory.mktemp("chromium-profile")
     with sync_playwright() as p:
         try:
@@ -181,7 +91,7 @@ def browser_context(chromium_path, tmp_path_factory):
                 str(profile), executable_path=chromium_path, headless=True, args=CHROMIUM_ARGS,
                 viewport={"width": 1400, "height": 1000}, device_scale_factor=1)
         except Exception as exc:  # a broken browser install is "no browser" for the skip logic
-            _unavailable(f"Chromium at {chromium_path} did not start: {exc}")
+            unavailable(f"Chromium at {chromium_path} did not start: {exc}")
         try:
             yield context
         finally:
