@@ -194,7 +194,7 @@ def test_what_a_mouse_does(setup2d):
     assert ctl.grab is None
     assert np.isfinite(ctl.q).all()
     r = ctl.readout()
-    assert r.reason in ("unreachable", "stalled") and not r.success  # out of reach, stretched toward it
+    assert r.reason in ("out_of_reach", "stalled") and not r.success  # out of reach, stretched toward it
     # a release missed outside the figure: the next motion with no button held ends the drag
     _event(fig, "button_press_event", *_px(ax, ctl.end_point))
     assert ctl.grab is not None
