@@ -484,3 +484,58 @@ def draw_scene(ax, root, *, camera=None, highlight=(), subtree: bool = True, bou
         if hasattr(ax, "set_zlabel"):
             ax.set_zlabel("z")
     return artists
+
+
+def plot_step_study(axes, x, jacobians, E, steps, *, xlabel: str, mark: float | None = None) -> dict:
+    """Two panels for steps ``L`` computed along a sequence of poses: ``|L|`` and the residual ``|J L - E|``.
+
+    Parameters
+    ----------
+    axes : pair of matplotlib axes
+        Left: the step size ``|L|`` in degrees (log-log); right: the residual (log x).
+    x : (k,) array_like
+        The abscissa of each pose (e.g. an elbow angle), decreasing towards the singularity:
+        the x axes are inverted so that the singular pose is on the right.
+    jacobians : sequence of k (m, n) arrays
+    E : (m,) array_like
+        The requested end-point motion, the same at every pose.
+    steps : dict
+        Name -> sequence of k steps ``(n,)``, one per pose, for the legend.
+    xlabel : str
+    mark : float, optional
+        An abscissa to mark with a dotted vertical line (a threshold).
+
+    Returns
+    -------
+    dict
+        Name -> ``(sizes_deg (k,), residuals (k,))``, the plotted values.
+
+    >>> import matplotlib.pyplot as plt
+    >>> fig, axes = plt.subplots(1, 2)
+    >>> Js = [np.array([[1.0, 0.0], [0.0, s]]) for s in (1.0, 0.1)]
+    >>> out = plot_step_study(axes, [1.0, 0.1], Js, [0.0, 0.1], {"exact": [[0.0, 0.1], [0.0, 1.0]]}, xlabel="s")
+    >>> [round(float(v), 3) for v in out["exact"][0]], out["exact"][1].tolist()
+    ([5.73, 57.296], [0.0, 0.0])
+    >>> plt.close(fig)
+    """
+    E = np.asarray(E, dtype=float)
+    out = {}
+    for name, Ls in steps.items():
+        Ls = np.asarray(Ls, dtype=float)
+        sizes = np.degrees(np.linalg.norm(Ls, axis=1))
+        residuals = np.array([np.linalg.norm(J @ L - E) for J, L in zip(jacobians, Ls, strict=True)])
+        axes[0].loglog(x, sizes, label=name)
+        axes[1].semilogx(x, residuals, label=name)
+        out[name] = (sizes, residuals)
+    axes[0].set(xlabel=xlabel, ylabel="step |L| (deg)", title="the step")
+    axes[1].set(xlabel=xlabel, ylabel="residual |J L - E|", title="what it leaves undone")
+    for ax in axes:
+        if mark is not None:
+            ax.axvline(mark, color="gray", ls=":")
+        if not ax.xaxis_inverted():
+            ax.invert_xaxis()
+        ax.legend(fontsize=8)
+    return out
+
+
+__all__ += ["plot_step_study"]
