@@ -114,29 +114,39 @@ LINK3D_RE = re.compile(rf"link (\d+) at {NUMBER} \({NUMBER}, {NUMBER}, {NUMBER}\
 
 
 # -- page helpers --------------------------------------------------------------------------------------
-def _run_all(page, url, markers, *, lab=True):
-    """Open the notebook, Run All, and wait until every marker is printed and the kernel is idle again."""
-    page.goto(url)
-    if lab:  # the kernel must exist and be idle before Run All, else the click does nothing
-        page.locator(".jp-StatusBar-TextItem", has_text=re.compile(r"\| Idle")).first.wait_for(timeout=TIMEOUT_MS)
-    else:
-        page.locator(".jp-Notebook").first.wait_for(timeout=TIMEOUT_MS)
-    last = page.locator(".jp-OutputArea-output", has_text=markers[-1]).first
-    for attempt in range(3):
-        dialog = page.locator(".jp-Dialog .jp-mod-accept")  # e.g. "Select Kernel" when the session is new
+IDLE = ".jp-Notebook-ExecutionIndicator[data-status='idle']"  # the kernel indicator of Lab's and Notebook 7's toolbar
+
+
+def _wait_for_idle_kernel(page, timeout_ms=TIMEOUT_MS):
+    """Wait until the notebook's kernel is idle, accepting the "Select Kernel" dialog of a new session on the way."""
+    for _ in range(int(timeout_ms / 200)):
+        dialog = page.locator(".jp-Dialog .jp-mod-accept")
         if dialog.count():
             dialog.first.click()
-        page.locator(".lm-MenuBar-itemLabel", has_text=re.compile(r"^Run$")).first.click()
-        page.locator('.lm-Menu-item[data-command="runmenu:run-all"]').click()
+        elif page.locator(IDLE).count():
+            return
+        page.wait_for_timeout(200)
+    raise AssertionError(f"the kernel of {page.url} was not idle within {timeout_ms / 1000:.0f} s")
+
+
+def _run_all(page, url, markers):
+    """Open the notebook, Run All, and wait until every marker is printed and the kernel is idle again."""
+    page.goto(url)
+    page.locator(".jp-Notebook").first.wait_for(timeout=TIMEOUT_MS)
+    _wait_for_idle_kernel(page)  # the kernel must exist and be idle before Run All, else the click does nothing
+    last = page.locator(".jp-OutputArea-output", has_text=markers[-1]).first
+    for attempt in range(3):
         try:
+            _wait_for_idle_kernel(page)
+            page.locator(".lm-MenuBar-itemLabel", has_text=re.compile(r"^Run$")).first.click()
+            page.locator('.lm-Menu-item[data-command="runmenu:run-all"]').click()
             last.wait_for(timeout=TIMEOUT_MS)
             break
         except Exception:
             if attempt == 2:
                 raise
             page.keyboard.press("Escape")
-    if lab:
-        page.locator(".jp-StatusBar-TextItem", has_text=re.compile(r"\| Idle")).first.wait_for(timeout=TIMEOUT_MS)
+    _wait_for_idle_kernel(page)
     page.wait_for_timeout(500)
 
 
@@ -507,7 +517,7 @@ def test_the_widget_works_in_notebook7(lab, page):
     others = ("pg20", "pg3", "robot", "picker")
     nb["cells"] = [c for c in nb["cells"] if not any(name in "".join(c["source"]) for name in others)]  # pg7 only
     (lab.root / "notebook7.ipynb").write_text(json.dumps(nb))
-    _run_all(page, f"{lab.url}/notebooks/notebook7.ipynb?token={lab.token}", ["PIXELS7"], lab=False)
+    _run_all(page, f"{lab.url}/notebooks/notebook7.ipynb?token={lab.token}", ["PIXELS7"])
     info, _ = _printed(page, "PIXELS7")
     widget, canvas, readout = _canvas(page, 0)
     canvas.wait_for(timeout=TIMEOUT_MS)
