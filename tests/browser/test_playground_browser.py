@@ -20,7 +20,8 @@ applies: speed is judged as a ratio in one run. By default the test asserts that
 median is below the ipympl reference's median measured in the same run, and that the rapid
 moves' last frame comes within twice the slowest single-move frame of the same drag (a queue
 of 200 moves would take 200 frames). The table says for every row whether the absolute
-targets were met; ``COURSE_STRICT_LATENCY=1`` asserts them (run it on an idle machine, e.g.
+targets were met, beside a floor measured in the same run (a canvas whose kernel side only
+echoes a dot: the message round trip and the drawing, nothing of ours); ``COURSE_STRICT_LATENCY=1`` asserts them (run it on an idle machine, e.g.
 ``COURSE_STRICT_LATENCY=1 python benchmarks/bench_interaction.py``).
 """
 
@@ -455,7 +456,7 @@ def test_picking_playground_click_gl_select_and_turn(course_page):
 def test_reference_ipympl_figure_in_the_same_run(lab, page, measurements):
     """A trivial ipympl figure (a line follows the mouse): the old path's floor, measured for the table."""
     page.add_init_script(INIT_SCRIPT)
-    _run_all(page, lab.notebook_url(REFERENCE), ["REFERENCE"])
+    _run_all(page, lab.notebook_url(REFERENCE), ["REFERENCE", "ECHO"])
     figure = page.locator(".jupyter-matplotlib").first
     figure.wait_for(timeout=TIMEOUT_MS)
     top = figure.locator("canvas").nth(1)
@@ -475,6 +476,18 @@ def test_reference_ipympl_figure_in_the_same_run(lab, page, measurements):
     assert len(moves) == MOVES and lat, f"{len(lat)} frames followed {len(moves)} moves"
     measurements["rows"].append(_row("ipympl (reference)", "trivial figure: a line", len(moves), lat, [],
                                      len(records["images"])))
+
+    # the floor of the geometry canvas: the kernel only echoes a dot (no pick, solve or projection)
+    widget, canvas, _ = _canvas(page, 0)
+    canvas.wait_for(timeout=TIMEOUT_MS)
+    _reset_records(page)
+    _drag(page, canvas, np.array([60.0, 150.0]), np.array([240.0, 150.0]))
+    page.wait_for_timeout(300)
+    records = _records(page)
+    lat, sizes, frames = _frame_latencies(records, 0)
+    assert len(lat) >= MOVES - 1, f"{len(lat)} echoed frames for {MOVES} moves"
+    measurements["rows"].append(_row("geometry canvas, echo only (floor)", "a dot at the pointer", MOVES, lat, sizes,
+                                     frames))
     _write(measurements)
 
 
@@ -484,8 +497,8 @@ def test_latency_targets(measurements, capsys):
     with capsys.disabled():
         print(_table(rows, measurements["rapid"]))
     _write(measurements)
-    ours = [r for r in rows if r["path"] == "geometry canvas"]
-    if not rows:
+    ours = [r for r in rows if r["path"] == "geometry canvas"]  # the floor row is not a playground
+    if not ours:
         pytest.skip("no drag was measured: run this test with the drag tests above it")
     assert len(ours) == 6, f"expected six measured drags (2D 7 and 20 links, 3D; target and link), got {len(ours)}"
     slow = [r for r in ours if not _meets_targets(r)]
