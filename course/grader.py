@@ -39,6 +39,7 @@ if __name__ == "__main__":
 
 import argparse
 import errno
+import functools
 import hashlib
 import json
 import os
@@ -411,14 +412,20 @@ def _kill_group(pid: int) -> None:
         pass
 
 
-def _die_with_parent() -> None:
-    """In the worker, before it starts: die when the grader dies (Linux), so nothing outlives a killed batch."""
+def _die_with_parent(parent: int) -> None:
+    """In the worker, before it starts: die when the grader dies (Linux), so nothing outlives a killed batch.
+
+    ``parent`` is the grader's pid: if the grader died between the fork and the prctl (it is
+    killed just as it starts the next worker), the signal would never come, so exit now.
+    """
     try:
         import ctypes
 
         ctypes.CDLL(None, use_errno=True).prctl(1, signal.SIGKILL)  # PR_SET_PDEATHSIG
     except (OSError, AttributeError):
         pass
+    if os.getppid() != parent:
+        os._exit(1)
 
 
 def grade_one(sub: Submission, sources: dict, settings: Settings, uid: int | None = None) -> dict:
@@ -434,7 +441,7 @@ def grade_one(sub: Submission, sources: dict, settings: Settings, uid: int | Non
             [str(sandbox.PACKAGE_DIR.parent), os.environ.get("PYTHONPATH", "")]).rstrip(os.pathsep))
         proc = subprocess.Popen([sys.executable, "-m", "course.worker", str(tmp / "job.json")], cwd=tmp,
                                 stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, env=env, start_new_session=True,
-                                preexec_fn=_die_with_parent)
+                                preexec_fn=functools.partial(_die_with_parent, os.getpid()))
         try:
             _, err = proc.communicate(timeout=settings.total_timeout + 60)
         except subprocess.TimeoutExpired:
