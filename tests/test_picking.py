@@ -53,7 +53,7 @@ def _forbidden_paths():
     paths = set()
     for nb in [*ROOT.glob("solutions/*.ipynb"), *ROOT.glob("exercises/*.ipynb")]:
         for cell in json.loads(nb.read_text())["cells"]:
-            for block in re.findall(r"forbid=\[([^\]]*)\]", "".join(cell["source"])):
+            for block in re.findall(r"forbid(?:=|_also\()\[([^\]]*)\]", "".join(cell["source"])):
                 paths.update(re.findall(r'"(course\.(?:picking|camera)\.[\w.]+)"', block))
     return sorted(paths)
 
@@ -62,10 +62,10 @@ def test_the_exercises_forbidden_paths_still_resolve():
     from course.checks import _resolve
 
     paths = _forbidden_paths()
-    assert "course.picking._capsule_interval" in paths and "course.picking._flat_of" in paths
+    assert "course.picking.unproject" in paths and "course.picking.Node.bounds" in paths  # 10-selection's
     for path in paths:  # a path that no longer resolves would forbid nothing, silently
         owner, name, obj = _resolve(path)
-        assert callable(obj), path
+        assert callable(obj) or isinstance(obj, property), path
 
 
 def test_a_student_unproject_built_on_the_package_is_still_caught():
