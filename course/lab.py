@@ -35,6 +35,8 @@ __all__ = ["INDEX", "find_course_root", "lab_command", "start_lab", "LabServer",
 INDEX = "notebooks/index.ipynb"  # the course map, relative to the course root
 # No news toast and no update check: nothing to fetch from outside, nothing covering the map.
 QUIET = ("--LabApp.news_url=None", "--LabApp.check_for_updates_class=jupyterlab.NeverCheckForUpdate")
+#: Kernel websockets without Nagle's delay (see :mod:`course.websocket`): a drag's frame leaves at once.
+NO_DELAY = "--ServerApp.kernel_websocket_connection_class=course.websocket.NoDelayConnection"
 
 
 def _is_course_root(folder: Path) -> bool:
@@ -78,7 +80,7 @@ def lab_command(root: str | os.PathLike, *, port: int | None = None, ip: str | N
     if euid is None:
         euid = os.geteuid() if hasattr(os, "geteuid") else -1
     cmd = [sys.executable, "-m", "jupyterlab", f"--ServerApp.root_dir={os.fspath(root)}",
-           f"--LabApp.default_url=/lab/tree/{INDEX}", *QUIET]
+           f"--LabApp.default_url=/lab/tree/{INDEX}", *QUIET, NO_DELAY]
     if port is not None:
         cmd.append(f"--port={port}")
     if ip is not None:

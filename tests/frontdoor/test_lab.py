@@ -35,6 +35,29 @@ def test_allow_root_exactly_when_running_as_root():
     assert ("--allow-root" in lab.lab_command(REPO)) == expected  # default: this process's user
 
 
+def test_kernel_websockets_send_without_nagle_delay(monkeypatch):
+    # the frame of a drag would otherwise wait for the browser's delayed ACK of "status: busy" (up to 40 ms)
+    assert lab.NO_DELAY in lab.lab_command("/srv/course", euid=1000)
+    from jupyter_server.services.kernels.connection.channels import ZMQChannelsWebsocketConnection
+    from jupyter_server.services.kernels.websocket import KernelWebsocketHandler
+
+    from course.websocket import NoDelayConnection
+
+    calls = []
+
+    class Handler(KernelWebsocketHandler):
+        def __init__(self):  # no server: only what the connection calls
+            pass
+
+        def set_nodelay(self, value):
+            calls.append(("nodelay", value))
+
+    monkeypatch.setattr(ZMQChannelsWebsocketConnection, "connect", lambda self: calls.append("connect"))
+    NoDelayConnection(websocket_handler=Handler()).connect()
+    assert calls == [("nodelay", True), "connect"]  # set before Jupyter's connect sends anything
+    assert lab.NO_DELAY.endswith("=" + NoDelayConnection.__module__ + "." + NoDelayConnection.__name__)
+
+
 def test_port_ip_browser_and_token_are_passed_on():
     cmd = lab.lab_command(REPO, port=9123, ip="127.0.0.1", open_browser=False, token="t0k", euid=1000,
                           extra=["--ServerApp.port_retries=0"])
