@@ -6,6 +6,7 @@ and reports what it saw; the assertions are about that report and about the host
 
 from __future__ import annotations
 
+import os
 import socket
 import sys
 import tempfile
@@ -20,6 +21,7 @@ from course.sandbox import Limits, UidSlot
 
 ROOT = Path(__file__).resolve().parents[1]
 MARK = "31337.5"  # the argument of a daemon's sleep: no process with it may outlive the sandbox
+NEIGHBOUR = f"course-neighbour-{os.getpid()}"  # a folder made beside the checkout: the sandbox must not show it
 
 PROBE = f"""
 import errno, os, pathlib, resource, socket, subprocess, sys, time, course
@@ -31,6 +33,7 @@ facts["package_dir"] = sorted(os.listdir(pathlib.Path(course.__file__).resolve()
 facts["visible"] = {{p: os.path.exists(p) for p in ["/root/.bashrc", "/home", "/etc/passwd", "/etc/shadow",
                                                    {str(ROOT / "solutions")!r}, {str(ROOT / "tests")!r}]}}
 facts["siblings"] = sorted(os.listdir({str(ROOT.parent)!r}))
+facts["neighbour"] = os.path.exists({str(ROOT.parent / NEIGHBOUR)!r})
 def attempt(f):
     try:
         f()
@@ -104,6 +107,8 @@ def probed():
     listener.listen(1)
     listener.settimeout(0.1)
     port = listener.getsockname()[1]
+    neighbour = ROOT.parent / NEIGHBOUR
+    neighbour.mkdir(exist_ok=True)
     with tempfile.TemporaryDirectory() as tmp, UidSlot() as uid:
         session = _session(Path(tmp), sandboxed=True, uid=uid)
         outcome = session.run_cell(0, f"PORT = {port}\n" + PROBE)
@@ -117,6 +122,7 @@ def probed():
     except TimeoutError:
         accepted = False
     listener.close()
+    neighbour.rmdir()
     from course.wire import decode
 
     return {"outcome": outcome, "facts": decode(reply["value"]), "survivors": survivors, "accepted": accepted,
@@ -141,7 +147,10 @@ def test_only_the_environment_and_the_package_are_visible(probed):
     facts = probed["facts"]
     assert facts["solutions"] is False and facts["package_dir"] == ["course"]
     assert not any(facts["visible"].values()), facts["visible"]
-    assert facts["siblings"] == [ROOT.name]  # other checkouts beside this one are not there
+    # other checkouts beside this one are not there (below /tmp the sandbox's own /tmp has entries of its own)
+    assert ROOT.name in facts["siblings"] and not facts["neighbour"], facts["siblings"]
+    if ROOT.parent != Path(tempfile.gettempdir()):
+        assert facts["siblings"] == [ROOT.name]
     # the system's directories, and the top directory of the checkout and of Python, wherever CI cloned them
     allowed = {"usr", "bin", "lib", "lib64", "sbin", "etc", "proc", "dev", "tmp", "root", "home", "var", "opt",
                ROOT.parts[1], Path(sys.prefix).resolve().parts[1]}
