@@ -60,7 +60,9 @@ INIT_SCRIPT = """
   document.addEventListener('pointermove', (e) => {
     const el = e.target;
     if (!el || !el.closest) return;
-    if (el.closest('.course-canvas')) rec.moves.push({t: e.timeStamp, w: widgetOf(el)});
+    // over a playground only the moves with a button held are drags (the renderer sends no others); a hover
+    // before the press would otherwise be "answered" by the press's frame and counted as a slow move
+    if (el.closest('.course-canvas')) { if (e.buttons) rec.moves.push({t: e.timeStamp, w: widgetOf(el)}); }
     else if (el.closest('.jupyter-matplotlib')) rec.moves.push({t: e.timeStamp, w: -1});
   }, true);
   document.addEventListener('course-frame', (e) => {
