@@ -1,7 +1,6 @@
 """What the real-browser tests share: finding Chromium, the skip-or-fail rule, ports, a Jupyter env of its own.
 
-Used by tests/browser/conftest.py and tests/frontdoor/ (imported as a plain module: the test
-folders put tests/ on ``sys.path``). Chromium is the system one (``/usr/bin/chromium``, or
+Used by tests/browser/ and tests/frontdoor/ (``from ..browser_support import ...``). Chromium is the system one (``/usr/bin/chromium``, or
 ``COURSE_CHROMIUM``); Playwright never downloads a browser. Where none is found the tests skip
 and say why, unless ``COURSE_REQUIRE_BROWSER=1`` (set by ``.ci/run``), where that is a failure.
 """
@@ -16,6 +15,7 @@ from pathlib import Path
 
 import pytest
 
+REPO = Path(__file__).resolve().parents[1]
 CHROMIUM_CANDIDATES = ("chromium", "chromium-browser", "google-chrome", "google-chrome-stable")
 CHROMIUM_ARGS = [
     "--headless", "--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run",
@@ -95,3 +95,25 @@ def artifacts_dir(tmp_path_factory) -> Path:
     path = Path(os.environ.get("COURSE_ARTIFACTS") or tmp_path_factory.getbasetemp() / "browser-artifacts")
     path.mkdir(parents=True, exist_ok=True)
     return path
+
+
+def launch_context(playwright, chromium: str, profile: Path):
+    """A persistent headless Chromium context on ``profile`` (Playwright refuses --user-data-dir in launch args)."""
+    return playwright.chromium.launch_persistent_context(
+        str(profile), executable_path=chromium, headless=True, args=CHROMIUM_ARGS,
+        viewport={"width": 1400, "height": 1000}, device_scale_factor=1)
+
+
+def start_test_lab(root: Path, tmp: Path):
+    """``python -m course.lab``'s server (:func:`course.lab.start_lab`) on ``root``, for a test.
+
+    127.0.0.1, a free port, a random token, Jupyter's folders under ``tmp`` and this checkout
+    first on PYTHONPATH; a server that does not start fails the test with its message.
+    """
+    from course.lab import start_lab
+
+    env = jupyter_env(tmp, pythonpath=os.pathsep.join(p for p in (str(REPO), os.environ.get("PYTHONPATH")) if p))
+    try:
+        return start_lab(root, port=free_port(), token=os.urandom(16).hex(), env=env, log=tmp / "lab.log")
+    except RuntimeError as exc:
+        pytest.fail(str(exc), pytrace=False)

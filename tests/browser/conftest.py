@@ -25,8 +25,8 @@ from ..browser_support import (  # noqa: F401 (fixtures are used by name)
     artifacts_dir,
     chromium_path,
     find_chromium,
-    free_port,
-    jupyter_env,
+    launch_context,
+    start_test_lab,
     unavailable,
 )
 
@@ -58,22 +58,17 @@ def lab(chromium_path):
     except ImportError:
         unavailable("jupyterlab is not installed (pip install -e '.[test]')")
     tmp = Path(tempfile.mkdtemp(prefix="course-lab-"))
-    root = tmp / "root"
-    root.mkdir()
-    for nb in HERE.glob("*.ipynb"):
-        shutil.copy(nb, root / nb.name)
-    env = jupyter_env(tmp, pythonpath=os.pathsep.join(p for p in (str(REPO), os.environ.get("PYTHONPATH")) if p))
-    from course.lab import start_lab  # the course command's own launcher (--allow-root only as root)
-
     try:
-        server = start_lab(root, port=free_port(), token=os.urandom(16).hex(), env=env, log=tmp / "lab.log")
-    except RuntimeError as exc:
-        shutil.rmtree(tmp, ignore_errors=True)
-        pytest.fail(str(exc), pytrace=False)
-    try:
-        yield Lab(server)
+        root = tmp / "root"
+        root.mkdir()
+        for nb in HERE.glob("*.ipynb"):
+            shutil.copy(nb, root / nb.name)
+        server = start_test_lab(root, tmp)  # the course command's own launcher (--allow-root only as root)
+        try:
+            yield Lab(server)
+        finally:
+            server.stop()
     finally:
-        server.stop()
         shutil.rmtree(tmp, ignore_errors=True)
 
 
@@ -87,9 +82,7 @@ def browser_context(chromium_path, tmp_path_factory):
     profile = tmp_path_factory.mktemp("chromium-profile")
     with sync_playwright() as p:
         try:
-            context = p.chromium.launch_persistent_context(
-                str(profile), executable_path=chromium_path, headless=True, args=CHROMIUM_ARGS,
-                viewport={"width": 1400, "height": 1000}, device_scale_factor=1)
+            context = launch_context(p, chromium_path, profile)
         except Exception as exc:  # a broken browser install is "no browser" for the skip logic
             unavailable(f"Chromium at {chromium_path} did not start: {exc}")
         try:

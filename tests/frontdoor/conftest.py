@@ -11,14 +11,10 @@ autosave must not write into the repository).
 
 from __future__ import annotations
 
-import os
-
 import pytest
 
-from course.lab import start_lab
-
 from ..browser_support import artifacts_dir, chromium_path  # noqa: F401 (fixtures, used by name)
-from .frontdoor_support import REPO, BrowserThread, copy_course, free_port, jupyter_env, unavailable
+from .frontdoor_support import REPO, BrowserThread, copy_course, start_test_lab, unavailable
 
 
 @pytest.fixture(scope="session")
@@ -47,11 +43,7 @@ def course_lab(tmp_path_factory, chromium_path):
         unavailable("jupyterlab is not installed (pip install -e '.[test]')")
     tmp = tmp_path_factory.mktemp("frontdoor-lab")
     root = copy_course(REPO, tmp / "course")
-    env = jupyter_env(tmp, pythonpath=os.pathsep.join(p for p in (str(REPO), os.environ.get("PYTHONPATH")) if p))
-    try:
-        server = start_lab(root, port=free_port(), token=os.urandom(16).hex(), env=env, log=tmp / "lab.log")
-    except RuntimeError as exc:
-        pytest.fail(str(exc), pytrace=False)
+    server = start_test_lab(root, tmp)
     try:
         yield server
     finally:
