@@ -15,7 +15,15 @@ from pathlib import Path
 
 from course import coursemap
 
-from ..browser_support import CHROMIUM_ARGS, find_chromium, free_port, jupyter_env, required, unavailable  # noqa: F401
+from ..browser_support import (  # noqa: F401 (re-exported for the front-door tests)
+    find_chromium,
+    free_port,
+    jupyter_env,
+    launch_context,
+    required,
+    start_test_lab,
+    unavailable,
+)
 
 HERE = Path(__file__).resolve().parent
 REPO = HERE.parents[1]
@@ -38,9 +46,7 @@ class BrowserThread:
 
         self._playwright = sync_playwright().start()
         try:
-            self._context = self._playwright.chromium.launch_persistent_context(
-                str(profile), executable_path=chromium, headless=True, args=CHROMIUM_ARGS,
-                viewport={"width": 1400, "height": 1000}, device_scale_factor=1)
+            self._context = launch_context(self._playwright, chromium, profile)
         except Exception:
             self._playwright.stop()
             raise
@@ -140,8 +146,12 @@ def click_through(page, server, root: Path) -> list[str]:
     page.goto(f"{server.url}/?token={server.token}")  # what `python -m course.lab` opens
     panel = wait_for_document(page, "notebooks/index.ipynb")
     opened.append(open_document_path(page))
-    listed = linked_paths(panel)
-    missing = sorted(set(chapters + exercises) - set(listed))
+    for _ in range(150):  # JupyterLab resolves a rendered page's relative links after drawing it
+        listed = linked_paths(panel)
+        missing = sorted(set(chapters + exercises) - set(listed))
+        if not missing:
+            break
+        page.wait_for_timeout(200)
     assert not missing, f"the map in JupyterLab does not link {missing}"
     for path in listed:  # every link leads to a file the server has (a 404 here is a dead link)
         r = page.request.get(f"{server.url}/api/contents/{path}?content=0&token={server.token}")
