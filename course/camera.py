@@ -295,7 +295,8 @@ def _inverse_of(modelview, projection) -> np.ndarray:
     B = np.ldexp(A, rows[:, None])
     cols = -np.frexp(np.abs(B).max(axis=0))[1]
     B = np.ldexp(B, cols[None, :])  # B = diag(2**rows) @ A @ diag(2**cols)
-    if not np.isfinite(np.linalg.cond(B)) or np.linalg.cond(B) > SINGULAR_COND:
+    cond = np.linalg.cond(B)
+    if not np.isfinite(cond) or cond > SINGULAR_COND:
         raise ValueError(
             "projection @ modelview is singular (or nearly so): gluUnProject cannot invert it; "
             "check that modelview and projection are invertible (non-zero scale, near != far, ...)"

@@ -9,7 +9,9 @@ It never solves, picks or projects. The protocol, as JSON custom messages:
   "button": 0, "seq": n}`` (pixels from the canvas' top-left; ``seq`` counts up). The front end
   keeps at most one ``move`` in flight: until the frame that answers it arrives, newer
   positions replace each other and only the latest is sent, so no queue builds up behind a
-  slow solve. Presses and releases are always sent.
+  slow solve. Presses and releases are always sent. Moves are read from ``pointerrawupdate``
+  where the browser has it (Chromium): ``pointermove`` waits for the next animation frame,
+  which cost up to 16 ms before the kernel heard of a move.
 - kernel -> front end: ``{"type": "frame", "ack": n, "items": [...], "readout": "...",
   "background": [...]}``; every pointer message is answered by one frame whose ``ack`` is its
   ``seq`` (``items``, ``readout`` and ``background`` only when they changed).

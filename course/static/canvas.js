@@ -4,6 +4,10 @@
 //
 // Moves are coalesced: at most one "move" is in flight; until the frame that answers it
 // (ack >= its seq) arrives, newer positions replace each other, and only the latest is sent.
+// Moves are read from "pointerrawupdate" where the browser has it (Chromium): "pointermove" is
+// held back to the next animation frame, up to 16 ms of waiting before the kernel hears of the
+// move. "pointermove" is still listened to (other browsers, synthetic events); a move whose time
+// stamp is not newer than the last one handled is the same input seen twice and is skipped.
 // After each frame a "course-frame" DOM event is dispatched on the widget's element, with
 // {ack, eventTime, x, y, bytes}: the time stamp and position of the pointer event the frame
 // answers, and the frame's JSON size (tests measure latency with it).
@@ -160,6 +164,7 @@ function render({ model, el }) {
   let inflight = null; // {seq, sentAt}
   let pending = null; // the latest move not sent yet
   let pressed = false;
+  let lastMove = -Infinity; // time stamp of the last move handled (raw update or pointermove)
   const sent = new Map(); // seq -> {t, x, y} of the pointer event, for the course-frame detail
   let watchdog = null;
 
@@ -203,7 +208,8 @@ function render({ model, el }) {
   }
 
   function onMove(e) {
-    if (!pressed) return;
+    if (!pressed || e.timeStamp <= lastMove) return;
+    lastMove = e.timeStamp;
     const p = position(e);
     if (inflight) {
       pending = p; // the latest position wins
@@ -250,6 +256,7 @@ function render({ model, el }) {
   }
 
   const pointer = [["pointerdown", onDown], ["pointermove", onMove], ["pointerup", onUp], ["pointercancel", onUp]];
+  if ("onpointerrawupdate" in window) pointer.push(["pointerrawupdate", onMove]);
   const changes = [["msg:custom", onMessage], ["change:snapshot", fromSnapshot], ["change:width", onResize],
     ["change:height", onResize], ["change:styles", onResize]];
   for (const [name, f] of pointer) canvas.addEventListener(name, f);
