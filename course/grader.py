@@ -412,22 +412,6 @@ def _kill_group(pid: int) -> None:
         pass
 
 
-def _die_with_parent(parent: int) -> None:
-    """In the worker, before it starts: die when the grader dies (Linux), so nothing outlives a killed batch.
-
-    ``parent`` is the grader's pid: if the grader died between the fork and the prctl (it is
-    killed just as it starts the next worker), the signal would never come, so exit now.
-    """
-    try:
-        import ctypes
-
-        ctypes.CDLL(None, use_errno=True).prctl(1, signal.SIGKILL)  # PR_SET_PDEATHSIG
-    except (OSError, AttributeError):
-        pass
-    if os.getppid() != parent:
-        os._exit(1)
-
-
 def grade_one(sub: Submission, sources: dict, settings: Settings, uid: int | None = None) -> dict:
     """Grade one submission in a worker subprocess; never raises."""
     job, res = prepare(sub, sources, settings)
@@ -441,7 +425,7 @@ def grade_one(sub: Submission, sources: dict, settings: Settings, uid: int | Non
             [str(sandbox.PACKAGE_DIR.parent), os.environ.get("PYTHONPATH", "")]).rstrip(os.pathsep))
         proc = subprocess.Popen([sys.executable, "-m", "course.worker", str(tmp / "job.json")], cwd=tmp,
                                 stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, env=env, start_new_session=True,
-                                preexec_fn=functools.partial(_die_with_parent, os.getpid()))
+                                preexec_fn=functools.partial(sandbox.die_with_parent, os.getpid()))
         try:
             _, err = proc.communicate(timeout=settings.total_timeout + 60)
         except subprocess.TimeoutExpired:

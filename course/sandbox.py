@@ -17,7 +17,8 @@ sandbox made by bubblewrap (Debian's ``bubblewrap``):
 
 :func:`problem` says why the sandbox cannot run here (no bubblewrap, not Linux, user
 namespaces refused), ``None`` when it can; with ``sandboxed=False`` :func:`launch` runs the same
-command as a plain subprocess (the grader's ``--no-sandbox``, whose results say so).
+command as a plain subprocess (the grader's ``--no-sandbox``, whose results say so), which dies
+with the process that started it (:func:`die_with_parent`) but can leave daemons of its own.
 
 >>> Limits().memory // 2**30
 3
@@ -29,6 +30,7 @@ import fcntl
 import os
 import resource
 import shutil
+import signal
 import subprocess
 import sys
 from dataclasses import dataclass
@@ -108,8 +110,26 @@ def _user_processes() -> int:
     return count
 
 
-def _preexec(limits: Limits, processes: int):
+def die_with_parent(parent: int) -> None:
+    """In a child, before it runs: die when its parent dies (PR_SET_PDEATHSIG), so nothing outlives a killed grader.
+
+    ``parent`` is the pid of the process that started the child: if it died between the fork
+    and the prctl, the signal would never come, so exit now.
+    """
+    try:
+        import ctypes
+
+        ctypes.CDLL(None, use_errno=True).prctl(1, signal.SIGKILL)  # PR_SET_PDEATHSIG
+    except (OSError, AttributeError):
+        pass
+    if os.getppid() != parent:
+        os._exit(1)
+
+
+def _preexec(limits: Limits, processes: int, parent: int | None = None):
     def apply():
+        if parent is not None:  # without the sandbox, nothing else kills the executor with its worker
+            die_with_parent(parent)
         for which, value in ((resource.RLIMIT_AS, limits.memory), (resource.RLIMIT_CPU, limits.cpu_seconds),
                              (resource.RLIMIT_NPROC, processes), (resource.RLIMIT_FSIZE, limits.file_size),
                              (resource.RLIMIT_NOFILE, limits.open_files), (resource.RLIMIT_CORE, 0)):
@@ -155,7 +175,7 @@ def launch(argv: list[str], *, sandboxed: bool, limits: Limits, uid: int | None 
         env = executor_env(PACKAGE_DIR.parent, sandboxed=False, home=str(home))
     return subprocess.Popen(command, stdin=subprocess.DEVNULL, stdout=stdout, stderr=stderr,
                             pass_fds=tuple(pass_fds), env=env, cwd=cwd, start_new_session=True,
-                            preexec_fn=_preexec(limits, processes))
+                            preexec_fn=_preexec(limits, processes, parent=None if sandboxed else os.getpid()))
 
 
 @cache

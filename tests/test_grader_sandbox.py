@@ -202,3 +202,56 @@ def test_without_the_sandbox_the_same_executor_runs(tmp_path):
     where = session.request("lookup", 10, name="where")["value"]
     assert where.startswith(str(tmp_path))  # a private scratch folder, not the grader's
     session.close()
+
+
+
+# Starts an unsandboxed executor, prints its pid, and has it run a cell that spins after marking that it runs.
+STARTER = """
+import sys
+from pathlib import Path
+from course.remote import Channel
+from course.sandbox import Limits
+channel = Channel(sandboxed=False, limits=Limits(), uid=None, workdir=Path(sys.argv[1]))
+channel.start()
+print(channel.proc.pid, flush=True)
+channel.request("run", 600, source="open('spinning', 'w').close()\\nwhile True:\\n    pass")
+"""
+
+
+def _alive(pid: int) -> bool:
+    """Whether ``pid`` runs (a zombie waiting for its reaper has finished)."""
+    try:
+        state = Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()[0]
+    except OSError:
+        return False
+    return state not in ("Z", "X")
+
+
+def test_without_the_sandbox_the_executor_dies_with_the_process_that_started_it(tmp_path):
+    """``--no-sandbox`` has no bubblewrap ``--die-with-parent``: an executor busy in a student's loop (deaf to its
+    closed pipe) must still die when the worker that started it is killed."""
+    import signal
+    import subprocess
+
+    starter = subprocess.Popen([sys.executable, "-c", STARTER, str(tmp_path)], stdout=subprocess.PIPE,
+                               env=dict(os.environ, PYTHONPATH=str(ROOT)))
+    executor = None
+    try:
+        executor = int(starter.stdout.readline())
+        marker = tmp_path / "scratch" / "spinning"
+        deadline = time.monotonic() + 60
+        while not marker.exists() and time.monotonic() < deadline:
+            time.sleep(0.05)
+        assert marker.exists() and _alive(executor), "the executor never ran the spinning cell"
+        starter.send_signal(signal.SIGKILL)
+        starter.wait(timeout=30)
+        deadline = time.monotonic() + 10
+        while _alive(executor) and time.monotonic() < deadline:
+            time.sleep(0.05)
+        assert not _alive(executor), f"the executor {executor} outlived the process that started it"
+    finally:
+        if starter.poll() is None:
+            starter.kill()
+        starter.wait()
+        if executor is not None and _alive(executor):
+            os.kill(executor, signal.SIGKILL)  # ours: the spinning executor of a failed run
