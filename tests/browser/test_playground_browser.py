@@ -19,8 +19,9 @@ the machine (kernel, server, browser and pytest share two cores), so the project
 applies: speed is judged as a ratio in one run. By default the test asserts that the median over
 every move of the six drags is below the ipympl reference's median measured in the same run
 (every path with moves 100 ms apart; the reference in two passes), and that the rapid
-moves' last frame comes within twice the slowest single-move frame of the same drag (a queue
-of 200 moves would take 200 frames). The table says for every row whether the absolute
+moves' last frame comes within two of the burst's own frame intervals (the slowest of them,
+measured under the same load): the frame in flight, then the last move's own. A queue of
+200 moves would take one interval per queued move. The table says for every row whether the absolute
 targets were met, beside a floor measured in the same run (a canvas whose kernel side only
 echoes a dot: the message round trip and the drawing, nothing of ours); ``COURSE_STRICT_LATENCY=1`` asserts them (run it on an idle machine, e.g.
 ``COURSE_STRICT_LATENCY=1 python benchmarks/bench_interaction.py``).
@@ -385,9 +386,10 @@ def test_2d_playgrounds_follow_the_mouse_within_a_frame(course_page, measurement
     assert len(frames) < len(moves), "no move was coalesced: every move got its own frame"
     if STRICT:
         assert final["t"] - moves[-1] <= BACKLOG_MS, measurements["rapid"]
-    else:  # no backlog: the last move is answered about as fast as a single one (see the module docstring)
-        single = next(r for r in measurements["rows"] if r["drag"] == "2D, 7 links: target")
-        assert final["t"] - moves[-1] <= max(BACKLOG_MS, 2 * single["worst_ms"]), (measurements["rapid"], single)
+    else:  # no backlog (see the module docstring): within two of the burst's own frame intervals
+        gaps = np.diff([f["t"] for f in frames])
+        bound = max(BACKLOG_MS, 2 * float(gaps.max()))
+        assert final["t"] - moves[-1] <= bound, (measurements["rapid"], f"bound {bound:.1f} ms", gaps.tolist())
 
 
 def test_3d_playground_drag_turn_the_view_and_pick_again(course_page, measurements):
