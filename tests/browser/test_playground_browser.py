@@ -44,6 +44,7 @@ HERE = Path(__file__).resolve().parent
 NOTEBOOK = "playground_fixture.ipynb"
 REFERENCE = "ipympl_reference.ipynb"
 MOVES = 12          # mouse moves per drag
+OURS, REFERENCE_PATH = "geometry canvas", "ipympl (reference)"  # the table's "path" of our drags and of the reference
 # The same spacing for every path: longer than a frame should take, so each move is measured on its own
 # (no self-made queue), and longer than ipympl's 33 ms mousemove throttle, so none of its moves is dropped.
 MOVE_GAP_MS = 100
@@ -261,8 +262,7 @@ def _table(rows, rapid):
     lines += [f"| {r['path']} | {r['drag']} | {r['moves']} | {r['frames']} | {r['median_ms']:.1f} | "
               f"{r['worst_ms']:.1f} | {r['bytes_median']:.0f} | {r['bytes_max']:.0f} | "
               f"{'met' if _meets_targets(r) else 'not met'} |" for r in rows]
-    ours = [r for r in rows if r["path"] == "geometry canvas"]
-    reference = [r for r in rows if r["path"] == "ipympl (reference)"]
+    ours, reference = _of_path(rows, OURS), _of_path(rows, REFERENCE_PATH)
     if ours and reference:
         pooled, ref = _pooled_median(ours), reference[0]["median_ms"]
         lines += ["", f"geometry canvas, all {len(ours)} drags together: median {pooled:.1f} ms; ipympl reference "
@@ -335,7 +335,7 @@ def test_2d_playgrounds_follow_the_mouse_within_a_frame(course_page, measurement
         after = pixels([start, end])
         assert _changed(before[0], after[0]) > 15, "the arm did not leave where the link was"
         assert _changed(before[1], after[1]) > 15, "the arm was not drawn where the link was pulled"
-        measurements["rows"].append(_row("geometry canvas", f"{name}: link 3", MOVES, *_frame_latencies(records, index)))
+        measurements["rows"].append(_row(OURS, f"{name}: link 3", MOVES, *_frame_latencies(records, index)))
 
         # the target, from the end point
         m, text = _wait_for_text(readout, TARGET_RE, page)
@@ -348,7 +348,7 @@ def test_2d_playgrounds_follow_the_mouse_within_a_frame(course_page, measurement
         target = np.array([float(m.group(1)), float(m.group(2))])
         np.testing.assert_allclose(_pixel(affine, target), end, atol=2.0, err_msg=text)  # under the mouse
         np.testing.assert_allclose([float(m.group(3)), float(m.group(4))], target, atol=1e-3, err_msg=text)
-        measurements["rows"].append(_row("geometry canvas", f"{name}: target", MOVES,
+        measurements["rows"].append(_row(OURS, f"{name}: target", MOVES,
                                          *_frame_latencies(records, index)))
 
     # 200 rapid moves: coalesced, no backlog. They are dispatched in the page, 2 ms apart (a real
@@ -412,7 +412,7 @@ def test_3d_playground_drag_turn_the_view_and_pick_again(course_page, measuremen
     records = _records(page)
     assert float(m.group(4)) < 1e-3, text
     assert _changed(before, snapshot()) > 0.2, "the canvas did not change where the arm moved"
-    measurements["rows"].append(_row("geometry canvas", "3D, 4 joints: target", MOVES,
+    measurements["rows"].append(_row(OURS, "3D, 4 joints: target", MOVES,
                                      *_frame_latencies(records, 2)))
 
     # the middle of link 3 (three joints before it: any nearby point is reachable), where it is now
@@ -423,7 +423,7 @@ def test_3d_playground_drag_turn_the_view_and_pick_again(course_page, measuremen
     m, text = _settled(readout, page, LINK3D_RE)
     records = _records(page)
     assert m.group(1) == "3" and float(m.group(6)) < 1e-3, text
-    measurements["rows"].append(_row("geometry canvas", "3D, 4 joints: link 3", MOVES, *_frame_latencies(records, 2)))
+    measurements["rows"].append(_row(OURS, "3D, 4 joints: link 3", MOVES, *_frame_latencies(records, 2)))
 
     # turn the view: a drag on empty space, done in the kernel (OrbitView), not a pick
     moved = snapshot()
@@ -487,7 +487,7 @@ def test_reference_ipympl_figure_in_the_same_run(lab, page, measurements):
     lat = [min(t_img - t for t_img in records["images"] if t_img > t) for t in moves
            if any(t_img > t for t_img in records["images"])]
     assert len(moves) == REFERENCE_PASSES * MOVES and lat, f"{len(lat)} frames followed {len(moves)} moves"
-    measurements["rows"].append(_row("ipympl (reference)", "trivial figure: a line", len(moves), lat, [],
+    measurements["rows"].append(_row(REFERENCE_PATH, "trivial figure: a line", len(moves), lat, [],
                                      len(records["images"])))
 
     # the floor of the geometry canvas: the kernel only echoes a dot (no pick, solve or projection)
@@ -510,20 +510,24 @@ def test_latency_targets(measurements, capsys):
     with capsys.disabled():
         print(_table(rows, measurements["rapid"]))
     _write(measurements)
-    ours = [r for r in rows if r["path"] == "geometry canvas"]  # the floor row is not a playground
+    ours = _of_path(rows, OURS)  # the floor row is not a playground
     if not ours:
         pytest.skip("no drag was measured: run this test with the drag tests above it")
     assert len(ours) == 6, f"expected six measured drags (2D 7 and 20 links, 3D; target and link), got {len(ours)}"
     slow = [r for r in ours if not _meets_targets(r)]
     if STRICT:
         assert not slow, f"over the targets (median <= {MEDIAN_MS} ms, worst <= {WORST_MS} ms): {slow}"
-    reference = [r for r in rows if r["path"] == "ipympl (reference)"]
+    reference = _of_path(rows, REFERENCE_PATH)
     if not reference:
         pytest.skip("the ipympl reference was not measured in this run: no ratio to judge")
     ref, pooled = reference[0]["median_ms"], _pooled_median(ours)
     assert pooled < ref, (f"the geometry canvas (median {pooled:.1f} ms over the {sum(r['moves'] for r in ours)} "
                           f"moves of its six drags) is not faster than the ipympl reference ({ref:.1f} ms median) "
                           f"in the same run: {[(r['drag'], r['median_ms']) for r in ours]}")
+
+
+def _of_path(rows, path):
+    return [r for r in rows if r["path"] == path]
 
 
 def _pooled_median(rows):
