@@ -10,6 +10,13 @@ JupyterLab is rooted at the course folder (the one holding ``notebooks/`` and
 hub images) it adds ``--allow-root``, which Jupyter otherwise asks for; as any other user it
 does not. Any option this command does not know is passed to JupyterLab unchanged.
 
+Widget messages leave the kernel indicator alone: the widgets' ``comm_msg`` is added to
+Jupyter's ``MappingKernelManager.untracked_message_types``, whose busy and idle statuses
+JupyterLab and Notebook 7 do not show. Otherwise every pointer move of a playground flips the
+indicator to busy and back, and the page's re-rendering of it (toolbar, favicon, a forced
+layout) delays the move's frame by about 4 ms at the median and 13 ms at worst (issue 14).
+Running a cell still shows busy. ``--widget-busy`` keeps Jupyter's default.
+
 >>> cmd = lab_command("/srv/course", port=8899, open_browser=False, euid=1000)
 >>> cmd[1:3], cmd[3:5]
 (['-m', 'jupyterlab'], ['--ServerApp.root_dir=/srv/course', '--LabApp.default_url=/lab/tree/notebooks/index.ipynb'])
@@ -30,13 +37,34 @@ import time
 import urllib.request
 from pathlib import Path
 
-__all__ = ["INDEX", "find_course_root", "lab_command", "start_lab", "LabServer", "main"]
+__all__ = ["INDEX", "UNTRACKED", "find_course_root", "lab_command", "untracked_options", "start_lab", "LabServer", "main"]
 
 INDEX = "notebooks/index.ipynb"  # the course map, relative to the course root
 # No news toast and no update check: nothing to fetch from outside, nothing covering the map.
 QUIET = ("--LabApp.news_url=None", "--LabApp.check_for_updates_class=jupyterlab.NeverCheckForUpdate")
 #: Kernel websockets without Nagle's delay (see :mod:`course.websocket`): a drag's frame leaves at once.
 NO_DELAY = "--ServerApp.kernel_websocket_connection_class=course.websocket.NoDelayConnection"
+#: Message types added to Jupyter's untracked ones: their busy/idle statuses are not shown (see the module docstring).
+UNTRACKED = ("comm_msg",)
+
+
+def untracked_options() -> list[str]:
+    """The options that make Jupyter leave :data:`UNTRACKED` out of the kernel indicator (and of its activity).
+
+    Jupyter's own default list is kept and :data:`UNTRACKED` is appended, one option a type
+    (a list option given again appends, so any added after these extend the list).
+
+    >>> options = untracked_options()
+    >>> options[-1]
+    '--MappingKernelManager.untracked_message_types=comm_msg'
+    >>> "--MappingKernelManager.untracked_message_types=kernel_info_request" in options
+    True
+    """
+    from jupyter_server.services.kernels.kernelmanager import MappingKernelManager
+
+    default = list(MappingKernelManager.class_traits()["untracked_message_types"].default())
+    types = default + [t for t in UNTRACKED if t not in default]
+    return [f"--MappingKernelManager.untracked_message_types={t}" for t in types]
 
 
 def _is_course_root(folder: Path) -> bool:
@@ -68,12 +96,13 @@ def find_course_root(start: str | os.PathLike | None = None) -> Path:
 
 def lab_command(root: str | os.PathLike, *, port: int | None = None, ip: str | None = None,
                 open_browser: bool = True, token: str | None = None, extra: tuple[str, ...] | list[str] = (),
-                euid: int | None = None) -> list[str]:
+                euid: int | None = None, widget_busy: bool = False) -> list[str]:
     """The JupyterLab command line that opens the course at ``root`` on its map.
 
     ``euid`` is the effective user id to plan for (default: this process's); ``--allow-root``
     is added exactly when it is 0. ``token`` fixes the access token (tests); ``extra`` is
-    appended as it is (later options win in Jupyter).
+    appended as it is (later options win in Jupyter). ``widget_busy=True`` leaves out
+    :func:`untracked_options` (widget messages then show the kernel busy, as in plain Jupyter).
     """
     if port is not None and (isinstance(port, bool) or not isinstance(port, int) or not 0 < port < 65536):
         raise ValueError(f"port must be an int between 1 and 65535, got {port!r}")
@@ -81,6 +110,8 @@ def lab_command(root: str | os.PathLike, *, port: int | None = None, ip: str | N
         euid = os.geteuid() if hasattr(os, "geteuid") else -1
     cmd = [sys.executable, "-m", "jupyterlab", f"--ServerApp.root_dir={os.fspath(root)}",
            f"--LabApp.default_url=/lab/tree/{INDEX}", *QUIET, NO_DELAY]
+    if not widget_busy:
+        cmd.extend(untracked_options())
     if port is not None:
         cmd.append(f"--port={port}")
     if ip is not None:
@@ -181,10 +212,14 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--ip", help="address to listen on (default: JupyterLab's, localhost)")
     parser.add_argument("--no-browser", action="store_true", help="do not open a browser; open the printed URL")
     parser.add_argument("--root", help="the course folder (default: found from the current folder)")
+    parser.add_argument("--widget-busy", action="store_true",
+                        help="show the kernel busy while it handles widget messages, as plain Jupyter does "
+                             "(default: not, which makes dragging a playground about 4 ms faster a frame)")
     args, extra = parser.parse_known_args(argv)
     try:
         root = find_course_root(args.root)
-        cmd = lab_command(root, port=args.port, ip=args.ip, open_browser=not args.no_browser, extra=extra)
+        cmd = lab_command(root, port=args.port, ip=args.ip, open_browser=not args.no_browser, extra=extra,
+                          widget_busy=args.widget_busy)
     except ValueError as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 2

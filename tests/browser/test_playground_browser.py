@@ -11,7 +11,9 @@ markdown copy beside it); ``benchmarks/bench_interaction.py`` prints it too.
 
 Asserted: the arm follows (readouts and pixels), 200 moves 2 ms apart are coalesced and
 leave no backlog (the last frame shows the last position), the 3D view turns when empty
-space is dragged and picking works in the new view, and the widget works in Notebook 7.
+space is dragged and picking works in the new view, and the widget works in Notebook 7. The
+lab is the course command's (course.lab), which leaves widget messages out of the kernel
+indicator: running the cells shows it busy, a drag does not.
 
 Timing. Issue 14's targets are absolute (median <= 16 ms and worst <= 50 ms per drag; the
 last of the 200 rapid moves shown within 100 ms). They hold or not depending on the load of
@@ -56,8 +58,15 @@ STRICT = os.environ.get("COURSE_STRICT_LATENCY") == "1"  # assert the absolute t
 
 INIT_SCRIPT = """
 (() => {
-  const rec = {moves: [], frames: [], images: []};
+  const rec = {moves: [], frames: [], images: [], statuses: []};
   window.__course = rec;
+  // what the notebook's kernel indicator shows, each time it changes (the course command leaves widget messages out)
+  let shown = null;
+  new MutationObserver(() => {
+    const el = document.querySelector('.jp-Notebook-ExecutionIndicator');
+    const now = el ? el.getAttribute('data-status') : null;
+    if (now !== shown) { shown = now; rec.statuses.push({t: performance.now(), status: now}); }
+  }).observe(document, {subtree: true, childList: true, attributes: true, attributeFilter: ['data-status']});
   const widgetOf = (el) => {
     const all = Array.from(document.querySelectorAll('.course-canvas'));
     return all.indexOf(el.closest('.course-canvas'));
@@ -207,12 +216,16 @@ def _changed(before, after):
 
 def _reset_records(page):
     page.evaluate("window.__course.moves.length = 0; window.__course.frames.length = 0; "
-                  "window.__course.images.length = 0")
+                  "window.__course.images.length = 0; window.__course.statuses.length = 0")
 
 
 def _records(page):
     return page.evaluate("({moves: window.__course.moves.slice(), frames: window.__course.frames.slice(), "
-                         "images: window.__course.images.slice()})")
+                         "images: window.__course.images.slice(), statuses: window.__course.statuses.slice()})")
+
+
+def _busy_shown(records):
+    return [s for s in records["statuses"] if s["status"] == "busy"]
 
 
 def _drag(page, canvas, start_px, end_px, *, moves=MOVES, gap_ms=MOVE_GAP_MS):
@@ -289,6 +302,7 @@ def course_page(lab, browser_context, request, artifacts_dir):
     pg = browser_context.new_page()
     pg.add_init_script(INIT_SCRIPT)
     _run_all(pg, lab.notebook_url(NOTEBOOK), ["PIXELS7", "PIXELS20", "PIXELS3D", "PICKPIXELS"])
+    assert _busy_shown(_records(pg)), "running the cells never showed the kernel busy"
     failed = request.session.testsfailed
     yield pg
     if request.session.testsfailed > failed:
@@ -335,6 +349,8 @@ def test_2d_playgrounds_follow_the_mouse_within_a_frame(course_page, measurement
         after = pixels([start, end])
         assert _changed(before[0], after[0]) > 15, "the arm did not leave where the link was"
         assert _changed(before[1], after[1]) > 15, "the arm was not drawn where the link was pulled"
+        # the course command leaves widget messages out of the kernel indicator (course.lab): no busy per move
+        assert not _busy_shown(records), f"the kernel indicator showed busy during a drag: {records['statuses']}"
         measurements["rows"].append(_row(OURS, f"{name}: link 3", MOVES, *_frame_latencies(records, index)))
 
         # the target, from the end point

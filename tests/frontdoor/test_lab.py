@@ -119,3 +119,35 @@ def test_help_names_the_map_and_the_folders():
                           cwd=REPO, timeout=60)
     assert proc.returncode == 0
     assert "notebooks/index.ipynb" in proc.stdout and "exercises/" in proc.stdout and "--port" in proc.stdout
+
+
+def _untracked(cmd):
+    """The untracked message types a real Jupyter server gets from ``cmd``'s options."""
+    from jupyter_server.serverapp import ServerApp
+    from jupyter_server.services.kernels.kernelmanager import MappingKernelManager
+
+    app = ServerApp()
+    app.parse_command_line([a for a in cmd[3:] if a.startswith("--MappingKernelManager.")])
+    return MappingKernelManager(config=app.config).untracked_message_types
+
+
+def test_widget_messages_leave_the_kernel_indicator_alone_unless_asked():
+    # JupyterLab and Notebook 7 skip the busy/idle statuses of untracked parents: a drag's moves
+    # no longer re-render the toolbar (tests/browser checks the indicator and the latency)
+    from jupyter_server.services.kernels.kernelmanager import MappingKernelManager
+
+    default = list(MappingKernelManager.class_traits()["untracked_message_types"].default())
+    assert "comm_msg" not in default and "execute_request" not in default
+    assert _untracked(lab.lab_command(REPO, euid=1000)) == default + ["comm_msg"]
+    assert _untracked(lab.lab_command(REPO, euid=1000, widget_busy=True)) == default
+    more = lab.lab_command(REPO, euid=1000, extra=["--MappingKernelManager.untracked_message_types=my_msg"])
+    assert _untracked(more) == default + ["comm_msg", "my_msg"]  # a user's own types extend the list
+
+
+def test_main_passes_widget_busy_on(monkeypatch):
+    calls = []
+    monkeypatch.setattr(lab, "_become", lambda cmd, cwd: calls.append(cmd) or 0)
+    lab.main(["--root", str(REPO)])
+    lab.main(["--root", str(REPO), "--widget-busy"])
+    assert "--MappingKernelManager.untracked_message_types=comm_msg" in calls[0]
+    assert not any(a.startswith("--MappingKernelManager.") for a in calls[1]) and "--widget-busy" not in calls[1]
