@@ -10,8 +10,11 @@ what ipympl does for a frame: an Agg draw and a PNG diff image).
 
 Browser: runs tests/browser/test_playground_browser.py (JupyterLab + Chromium) and prints its
 table (mousemove -> next frame, bytes per frame, and the ipympl reference measured in the same run).
+``--compare`` runs it twice, with the course command's default and with ``--widget-busy``
+(Jupyter's default kernel indicator, which shows every widget message), and prints both tables
+and the medians of both side by side.
 
-    python benchmarks/bench_interaction.py [--events 200] [--no-browser]
+    python benchmarks/bench_interaction.py [--events 200] [--no-browser | --compare]
 """
 
 from __future__ import annotations
@@ -156,10 +159,11 @@ def kernel_tables(events):
     print()
 
 
-def browser_tables():
+def browser_tables(widget_busy=False):
+    """Run the browser test, print its table; the rows measured (None when it measured nothing)."""
     with tempfile.TemporaryDirectory() as tmp:
         out = Path(tmp) / "latency.json"
-        env = dict(os.environ, COURSE_LATENCY_JSON=str(out))
+        env = dict(os.environ, COURSE_LATENCY_JSON=str(out), COURSE_WIDGET_BUSY="1" if widget_busy else "0")
         proc = subprocess.run([sys.executable, "-m", "pytest", "-q", "-p", "no:cacheprovider",
                                "tests/browser/test_playground_browser.py"], cwd=ROOT, env=env,
                               capture_output=True, text=True)
@@ -167,19 +171,46 @@ def browser_tables():
         if not md.exists():
             tail = "\n".join((proc.stdout + proc.stderr).splitlines()[-15:])
             print(f"browser test produced no measurement:\n{tail}")
-            return
+            return None
         print(md.read_text())
         data = json.loads(out.read_text())
         print(f"(browser test exit code {proc.returncode}; {len(data['rows'])} rows)")
+        return data["rows"]
+
+
+def compare_tables():
+    """The browser test with the course command's default, then with --widget-busy; medians side by side."""
+    runs = {}
+    for label, busy in (("default", False), ("--widget-busy", True)):
+        print(f"### course command: {label}")
+        runs[label] = browser_tables(widget_busy=busy)
+    if not all(runs.values()):
+        return
+    print("mousemove -> next frame, median ms (worst), the course command's default against --widget-busy")
+    print("| path | drag | default | --widget-busy |")
+    print("|---|---|---|---|")
+    busy = {(r["path"], r["drag"]): r for r in runs["--widget-busy"]}
+    for r in runs["default"]:
+        b = busy.get((r["path"], r["drag"]))
+        other = f"{b['median_ms']:.1f} ({b['worst_ms']:.1f})" if b else "-"
+        print(f"| {r['path']} | {r['drag']} | {r['median_ms']:.1f} ({r['worst_ms']:.1f}) | {other} |")
+    pooled = {label: statistics.median([t for r in rows if r["path"] == "geometry canvas" for t in r["latencies_ms"]])
+              for label, rows in runs.items()}
+    print(f"| geometry canvas | all six drags' moves | {pooled['default']:.1f} | {pooled['--widget-busy']:.1f} |")
 
 
 def main(argv=None):
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--events", type=int, default=200, help="pointer moves per measurement")
-    parser.add_argument("--no-browser", action="store_true", help="skip the JupyterLab + Chromium measurement")
+    group = parser.add_mutually_exclusive_group()
+    group.add_argument("--no-browser", action="store_true", help="skip the JupyterLab + Chromium measurement")
+    group.add_argument("--compare", action="store_true",
+                       help="run the browser measurement with the course command's default and with --widget-busy")
     args = parser.parse_args(argv)
     kernel_tables(args.events)
-    if not args.no_browser:
+    if args.compare:
+        compare_tables()
+    elif not args.no_browser:
         browser_tables()
 
 

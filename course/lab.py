@@ -175,15 +175,15 @@ class LabServer:
 
 def start_lab(root: str | os.PathLike, *, port: int, token: str, ip: str = "127.0.0.1", env: dict | None = None,
               log: str | os.PathLike | None = None, extra: tuple[str, ...] | list[str] = (),
-              python: str | None = None, wait: float | None = 60.0) -> LabServer:
+              python: str | None = None, wait: float | None = 60.0, widget_busy: bool = False) -> LabServer:
     """Start the course's JupyterLab in the background, without a browser, and wait until it answers.
 
-    The command is :func:`lab_command`'s (``python`` replaces the interpreter, e.g. a venv's),
-    with no port retries, so the server is on ``port`` or fails. Its output goes to ``log``.
-    Stop it with :meth:`LabServer.stop`.
+    The command is :func:`lab_command`'s (``python`` replaces the interpreter, e.g. a venv's;
+    ``widget_busy`` is passed on), with no port retries, so the server is on ``port`` or fails.
+    Its output goes to ``log``. Stop it with :meth:`LabServer.stop`.
     """
     cmd = lab_command(root, port=port, ip=ip, open_browser=False, token=token,
-                      extra=("--ServerApp.port_retries=0", *extra))
+                      extra=("--ServerApp.port_retries=0", *extra), widget_busy=widget_busy)
     if python is not None:
         cmd[0] = python
     out = open(log, "wb") if log is not None else subprocess.DEVNULL  # the child keeps its own copy

@@ -104,16 +104,18 @@ def launch_context(playwright, chromium: str, profile: Path):
         viewport={"width": 1400, "height": 1000}, device_scale_factor=1)
 
 
-def start_test_lab(root: Path, tmp: Path):
+def start_test_lab(root: Path, tmp: Path, *, widget_busy: bool = False):
     """``python -m course.lab``'s server (:func:`course.lab.start_lab`) on ``root``, for a test.
 
     127.0.0.1, a free port, a random token, Jupyter's folders under ``tmp`` and this checkout
     first on PYTHONPATH; a server that does not start fails the test with its message.
+    ``widget_busy`` is the course command's ``--widget-busy`` (Jupyter's default kernel indicator).
     """
     from course.lab import start_lab
 
     env = jupyter_env(tmp, pythonpath=os.pathsep.join(p for p in (str(REPO), os.environ.get("PYTHONPATH")) if p))
     try:
-        return start_lab(root, port=free_port(), token=os.urandom(16).hex(), env=env, log=tmp / "lab.log")
+        return start_lab(root, port=free_port(), token=os.urandom(16).hex(), env=env, log=tmp / "lab.log",
+                         widget_busy=widget_busy)
     except RuntimeError as exc:
         pytest.fail(str(exc), pytrace=False)

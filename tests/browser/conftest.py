@@ -7,6 +7,9 @@
 - Chromium is the system one (``/usr/bin/chromium``, or ``COURSE_CHROMIUM``); Playwright never
   downloads a browser. Where none is found the tests skip and say why, unless
   ``COURSE_REQUIRE_BROWSER=1`` (set by ``.ci/run``), where that is a failure.
+- ``COURSE_WIDGET_BUSY=1`` starts the lab with the course command's ``--widget-busy`` (widget
+  messages shown in the kernel indicator, Jupyter's default); the drag tests then do not
+  check the indicator. It is for comparisons of latency, not for CI.
 - A failing test leaves screenshots in ``COURSE_ARTIFACTS`` (default: a ``browser-artifacts``
   folder under pytest's temp dir), never in the repository.
 """
@@ -32,6 +35,9 @@ from ..browser_support import (  # noqa: F401 (fixtures are used by name)
 
 HERE = Path(__file__).resolve().parent
 REPO = HERE.parents[1]
+#: Run the lab as ``python -m course.lab --widget-busy`` (the kernel indicator shows widget messages):
+#: for a comparison (``benchmarks/bench_interaction.py --compare``), not for CI.
+WIDGET_BUSY = os.environ.get("COURSE_WIDGET_BUSY") == "1"
 
 
 class Lab:
@@ -63,7 +69,8 @@ def lab(chromium_path):
         root.mkdir()
         for nb in HERE.glob("*.ipynb"):
             shutil.copy(nb, root / nb.name)
-        server = start_test_lab(root, tmp)  # the course command's own launcher (--allow-root only as root)
+        # the course command's own launcher (--allow-root only as root); COURSE_WIDGET_BUSY=1 is its --widget-busy
+        server = start_test_lab(root, tmp, widget_busy=WIDGET_BUSY)
         try:
             yield Lab(server)
         finally:

@@ -40,6 +40,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from .conftest import WIDGET_BUSY
+
 pytestmark = pytest.mark.browser
 
 HERE = Path(__file__).resolve().parent
@@ -267,8 +269,10 @@ def _row(path, drag, moves, lat, sizes, frames):
 
 
 def _table(rows, rapid):
+    indicator = "widget messages shown in the kernel indicator (--widget-busy)" if WIDGET_BUSY else \
+        "widget messages left out of the kernel indicator (the course command's default)"
     lines = ["", f"browser: mousemove -> next frame showing it (JupyterLab + headless Chromium, kernel, server and "
-                 f"browser on this machine), {MOVES} moves {MOVE_GAP_MS} ms apart per drag",
+                 f"browser on this machine), {MOVES} moves {MOVE_GAP_MS} ms apart per drag; {indicator}",
              "| path | drag | moves | frames | median ms | worst ms | bytes/frame median | bytes/frame max | "
              f"median <= {MEDIAN_MS:g}, worst <= {WORST_MS:g} |",
              "|---|---|---|---|---|---|---|---|---|"]
@@ -350,7 +354,10 @@ def test_2d_playgrounds_follow_the_mouse_within_a_frame(course_page, measurement
         assert _changed(before[0], after[0]) > 15, "the arm did not leave where the link was"
         assert _changed(before[1], after[1]) > 15, "the arm was not drawn where the link was pulled"
         # the course command leaves widget messages out of the kernel indicator (course.lab): no busy per move
-        assert not _busy_shown(records), f"the kernel indicator showed busy during a drag: {records['statuses']}"
+        if not WIDGET_BUSY:
+            assert not _busy_shown(records), f"the kernel indicator showed busy during a drag: {records['statuses']}"
+        else:
+            assert _busy_shown(records), "--widget-busy: the kernel indicator should show the drag's messages"
         measurements["rows"].append(_row(OURS, f"{name}: link 3", MOVES, *_frame_latencies(records, index)))
 
         # the target, from the end point
