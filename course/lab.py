@@ -37,7 +37,8 @@ import time
 import urllib.request
 from pathlib import Path
 
-__all__ = ["INDEX", "UNTRACKED", "find_course_root", "lab_command", "untracked_options", "start_lab", "LabServer", "main"]
+__all__ = ["INDEX", "UNTRACKED", "find_course_root", "lab_command", "untracked_options", "start_lab", "LabServer",
+           "main"]
 
 INDEX = "notebooks/index.ipynb"  # the course map, relative to the course root
 # No news toast and no update check: nothing to fetch from outside, nothing covering the map.
