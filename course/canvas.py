@@ -16,6 +16,10 @@ It never solves, picks or projects. The protocol, as JSON custom messages:
   "background": [...]}``; every pointer message is answered by one frame whose ``ack`` is its
   ``seq`` (``items``, ``readout`` and ``background`` only when they changed).
 
+The kernel wraps each message's handling in a busy and an idle status. The course command
+(:mod:`course.lab`) has JupyterLab leave them out of the kernel indicator, which otherwise
+re-renders the toolbar on each move before the frame is drawn.
+
 The last full picture is also kept in the synced ``snapshot`` trait, which draws a view opened
 later (or a notebook reopened without a kernel). A malformed message (wrong types, NaN or
 huge coordinates, unknown events) is logged as a warning and answered with an empty frame;
