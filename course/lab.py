@@ -15,7 +15,8 @@ Jupyter's ``MappingKernelManager.untracked_message_types``, whose busy and idle 
 JupyterLab and Notebook 7 do not show. Otherwise every pointer move of a playground flips the
 indicator to busy and back, and the page's re-rendering of it (toolbar, favicon, a forced
 layout) delays the move's frame by about 4 ms at the median and 13 ms at worst (issue 14).
-Running a cell still shows busy. ``--widget-busy`` keeps Jupyter's default.
+Running a cell still shows busy. ``--widget-busy`` keeps Jupyter's default. (JupyterLab and
+Notebook 7 read the list from their page config since JupyterLab 4.5; older ones ignore it.)
 
 >>> cmd = lab_command("/srv/course", port=8899, open_browser=False, euid=1000)
 >>> cmd[1:3], cmd[3:5]
