@@ -365,26 +365,12 @@ class Chain:
         p = np.empty(batch + (self.n + 1, 3))
         Rk = np.broadcast_to(self.base[:3, :3], batch + (3, 3))
         pk = np.broadcast_to(self.base[:3, 3], batch + (3,))
+        local = self._rodrigues(q)
         for k, j in enumerate(self.joints):
             R[..., k, :, :] = Rk
             p[..., k, :] = pk
             if j.is_revolute:
-                # Rodrigues, c I + s K + (1 - c) a a^T, written entry by entry (no (B, 3, 3) temporaries)
-                x = q[..., k]
-                sn, cs = np.sin(x), np.cos(x)
-                v = 1.0 - cs
-                ax, ay, az = j.axis
-                local = np.empty(batch + (3, 3))
-                local[..., 0, 0] = cs + ax * ax * v
-                local[..., 0, 1] = ax * ay * v - az * sn
-                local[..., 0, 2] = ax * az * v + ay * sn
-                local[..., 1, 0] = ay * ax * v + az * sn
-                local[..., 1, 1] = cs + ay * ay * v
-                local[..., 1, 2] = ay * az * v - ax * sn
-                local[..., 2, 0] = az * ax * v - ay * sn
-                local[..., 2, 1] = az * ay * v + ax * sn
-                local[..., 2, 2] = cs + az * az * v
-                Rk = Rk @ local
+                Rk = Rk @ local[..., k, :, :]
                 pk = pk + Rk[..., :, 0] * j.length
             else:
                 step = q[..., k, None] * c["axes"][k] + np.array([j.length, 0.0, 0.0])
@@ -392,6 +378,27 @@ class Chain:
         R[..., self.n, :, :] = Rk
         p[..., self.n, :] = pk
         return R, p
+
+    def _rodrigues(self, q):
+        """Each joint's rotation (…, n, 3, 3) as if revolute: ``c I + s K + (1 - c) a a^T``, every joint at once.
+
+        Entry by entry, with the same products as one joint at a time (the bits do not depend on the
+        batch size); the entries of prismatic joints are computed and not used.
+        """
+        sn, cs = np.sin(q), np.cos(q)
+        v = 1.0 - cs
+        ax, ay, az = self._c["axes"].T
+        local = np.empty(q.shape + (3, 3))
+        local[..., 0, 0] = cs + ax * ax * v
+        local[..., 0, 1] = ax * ay * v - az * sn
+        local[..., 0, 2] = ax * az * v + ay * sn
+        local[..., 1, 0] = ay * ax * v + az * sn
+        local[..., 1, 1] = cs + ay * ay * v
+        local[..., 1, 2] = ay * az * v - ax * sn
+        local[..., 2, 0] = az * ax * v - ay * sn
+        local[..., 2, 1] = az * ay * v + ax * sn
+        local[..., 2, 2] = cs + az * az * v
+        return local
 
     def _spatial_one(self, q):
         """:meth:`_spatial` for one configuration: the same products, each joint's rotation
@@ -569,7 +576,7 @@ class Chain:
             nxt = p[..., i_link + 1, :] if i_link < n - 1 else end
             end = (1.0 - s) * p[..., i_link, :] + s * nxt
         w = np.einsum("...nij,nj->...ni", R[..., :n, :, :], c["axes"])
-        rev = np.cross(w, end[..., None, :] - p[..., :n, :])
+        rev = _cross3(w, end[..., None, :] - p[..., :n, :])
         cols = np.where(c["revolute"][:, None], rev, w)
         if i_link is not None:
             if not c["revolute"][i_link]:
@@ -649,6 +656,17 @@ class Chain:
 def _dot_last(A, v):
     """``A @ v`` over the last axis; einsum's single-threaded loop for batches (no BLAS threads)."""
     return A @ v if A.ndim == 1 else np.einsum("...n,n->...", A, v)
+
+
+def _cross3(a, b):
+    """``np.cross(a, b)`` for (…, 3) arrays, with the same products (same bits) and without its axis handling."""
+    out = np.empty(np.broadcast_shapes(a.shape, b.shape))
+    a0, a1, a2 = a[..., 0], a[..., 1], a[..., 2]
+    b0, b1, b2 = b[..., 0], b[..., 1], b[..., 2]
+    out[..., 0] = a1 * b2 - a2 * b1
+    out[..., 1] = a2 * b0 - a0 * b2
+    out[..., 2] = a0 * b1 - a1 * b0
+    return out
 
 
 def _xy(x, y) -> np.ndarray:
