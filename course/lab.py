@@ -14,7 +14,7 @@ Widget messages leave the kernel indicator alone: the widgets' ``comm_msg`` is a
 Jupyter's ``MappingKernelManager.untracked_message_types``, whose busy and idle statuses
 JupyterLab and Notebook 7 do not show. Otherwise every pointer move of a playground flips the
 indicator to busy and back, and the page's re-rendering of it (toolbar, favicon, a forced
-layout) delays the move's frame by about 4 ms at the median and 13 ms at worst (issue 14).
+layout) delays the move's frame, by 3-6 ms at the median over a drag (issue 14).
 Running a cell still shows busy. ``--widget-busy`` keeps Jupyter's default. (JupyterLab and
 Notebook 7 read the list from their page config since JupyterLab 4.5; older ones ignore it.)
 
@@ -62,8 +62,10 @@ def untracked_options() -> list[str]:
     >>> "--MappingKernelManager.untracked_message_types=kernel_info_request" in options
     True
     """
-    from jupyter_server.services.kernels.kernelmanager import MappingKernelManager
-
+    try:
+        from jupyter_server.services.kernels.kernelmanager import MappingKernelManager
+    except ImportError as exc:
+        raise ImportError(f"JupyterLab is not installed here ({exc}): pip install -e '.[lab]'") from exc
     default = list(MappingKernelManager.class_traits()["untracked_message_types"].default())
     types = default + [t for t in UNTRACKED if t not in default]
     return [f"--MappingKernelManager.untracked_message_types={t}" for t in types]
@@ -216,13 +218,13 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--root", help="the course folder (default: found from the current folder)")
     parser.add_argument("--widget-busy", action="store_true",
                         help="show the kernel busy while it handles widget messages, as plain Jupyter does "
-                             "(default: not, which makes dragging a playground about 4 ms faster a frame)")
+                             "(default: not, which makes dragging a playground 3-6 ms faster a frame)")
     args, extra = parser.parse_known_args(argv)
     try:
         root = find_course_root(args.root)
         cmd = lab_command(root, port=args.port, ip=args.ip, open_browser=not args.no_browser, extra=extra,
                           widget_busy=args.widget_busy)
-    except ValueError as exc:
+    except (ValueError, ImportError) as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 2
     print(f"Opening the course in {root}: the map {INDEX} first; chapters in notebooks/, exercises in exercises/.",

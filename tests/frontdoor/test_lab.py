@@ -151,3 +151,10 @@ def test_main_passes_widget_busy_on(monkeypatch):
     lab.main(["--root", str(REPO), "--widget-busy"])
     assert "--MappingKernelManager.untracked_message_types=comm_msg" in calls[0]
     assert not any(a.startswith("--MappingKernelManager.") for a in calls[1]) and "--widget-busy" not in calls[1]
+
+
+def test_main_without_jupyterlab_says_how_to_install_it(monkeypatch, capsys):
+    monkeypatch.setitem(sys.modules, "jupyter_server.services.kernels.kernelmanager", None)  # as if not installed
+    monkeypatch.setattr(lab, "_become", lambda cmd, cwd: pytest.fail("started JupyterLab without it"))
+    assert lab.main(["--root", str(REPO)]) == 2
+    assert "pip install -e '.[lab]'" in capsys.readouterr().err
