@@ -160,7 +160,7 @@ def kernel_tables(events):
 
 
 def browser_tables(widget_busy=False):
-    """Run the browser test, print its table; the rows measured (None when it measured nothing)."""
+    """Run the browser test, print its table; what it measured (its JSON; None when it measured nothing)."""
     with tempfile.TemporaryDirectory() as tmp:
         out = Path(tmp) / "latency.json"
         env = dict(os.environ, COURSE_LATENCY_JSON=str(out), COURSE_WIDGET_BUSY="1" if widget_busy else "0")
@@ -175,7 +175,7 @@ def browser_tables(widget_busy=False):
         print(md.read_text())
         data = json.loads(out.read_text())
         print(f"(browser test exit code {proc.returncode}; {len(data['rows'])} rows)")
-        return data["rows"]
+        return data
 
 
 def compare_tables():
@@ -189,14 +189,14 @@ def compare_tables():
     print("mousemove -> next frame, median ms (worst), the course command's default against --widget-busy")
     print("| path | drag | default | --widget-busy |")
     print("|---|---|---|---|")
-    busy = {(r["path"], r["drag"]): r for r in runs["--widget-busy"]}
-    for r in runs["default"]:
+    busy = {(r["path"], r["drag"]): r for r in runs["--widget-busy"]["rows"]}
+    for r in runs["default"]["rows"]:
         b = busy.get((r["path"], r["drag"]))
         other = f"{b['median_ms']:.1f} ({b['worst_ms']:.1f})" if b else "-"
         print(f"| {r['path']} | {r['drag']} | {r['median_ms']:.1f} ({r['worst_ms']:.1f}) | {other} |")
-    pooled = {label: statistics.median([t for r in rows if r["path"] == "geometry canvas" for t in r["latencies_ms"]])
-              for label, rows in runs.items()}
-    print(f"| geometry canvas | all six drags' moves | {pooled['default']:.1f} | {pooled['--widget-busy']:.1f} |")
+    pooled = {label: data["pooled_ms"] for label, data in runs.items()}  # the test's "all drags together" median
+    if None not in pooled.values():
+        print(f"| geometry canvas | all six drags' moves | {pooled['default']:.1f} | {pooled['--widget-busy']:.1f} |")
 
 
 def main(argv=None):

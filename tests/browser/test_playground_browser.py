@@ -565,7 +565,9 @@ def _meets_targets(row):
 def _write(measurements):
     path = os.environ.get("COURSE_LATENCY_JSON")
     if path:
-        data = {"moves": MOVES, "gap_ms": MOVE_GAP_MS, **measurements}
+        ours = _of_path(measurements["rows"], OURS)
+        data = {"moves": MOVES, "gap_ms": MOVE_GAP_MS, **measurements,
+                "pooled_ms": _pooled_median(ours) if ours else None}  # the table's "all drags together" line
         Path(path).write_text(json.dumps(data, indent=1))
         Path(path).with_suffix(".md").write_text(_table(measurements["rows"], measurements["rapid"]) + "\n")
 
