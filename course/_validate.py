@@ -1,7 +1,8 @@
 """Input checks shared by the package: convert once, fail with a message that names the argument.
 
 Numbers are real: complex values (whose imaginary part a float conversion would silently
-drop) and text are a ``TypeError``, whatever the function.
+drop) and text are a ``TypeError``, whatever the function. A Python integer too large for a
+float (``10**400``) and a ragged nested list are a ``ValueError`` naming the argument, like NaN.
 """
 
 from __future__ import annotations
@@ -13,19 +14,47 @@ import numpy as np
 _REAL_KINDS = "biufO"
 
 
+TOO_LARGE = "an integer too large for a float"
+
+
+def _short(value) -> str:
+    """``repr(value)``, cut to 80 characters (a 400-digit integer is not a message)."""
+    text = repr(value)
+    return text if len(text) <= 80 else text[:77] + "..."
+
+
 def _real_array(value, name: str, dtype=float) -> np.ndarray:
-    """``value`` as a new array of ``dtype``; a TypeError naming ``name`` for anything that is not real numbers."""
+    """``value`` as a new array of ``dtype``; a TypeError naming ``name`` for anything that is not real numbers.
+
+    A ragged nested list, or an integer too large for a float, is a ValueError naming ``name``.
+    """
+    if value is None:  # (numpy would make it NaN)
+        raise TypeError(f"{name} must be an array of real numbers, got None")
     try:
         raw = np.asarray(value)
-    except (TypeError, ValueError) as exc:
-        raise TypeError(f"{name} must be an array of real numbers, got {value!r}") from exc
+    except ValueError as exc:  # numpy: "setting an array element with a sequence ... inhomogeneous shape"
+        raise ValueError(f"{name} must be a rectangular array of numbers (rows of equal lengths), "
+                         f"got {_short(value)}") from exc
+    except TypeError as exc:
+        raise TypeError(f"{name} must be an array of real numbers, got {_short(value)}") from exc
     if raw.dtype.kind not in _REAL_KINDS:
         what = "complex values" if raw.dtype.kind == "c" else f"values of dtype {raw.dtype}"
-        raise TypeError(f"{name} must be real numbers, got {what}: {value!r}")
+        raise TypeError(f"{name} must be real numbers, got {what}: {_short(value)}")
     try:
         return np.array(raw, dtype=dtype)
+    except OverflowError as exc:
+        raise ValueError(f"{name} must be finite numbers, got {TOO_LARGE}") from exc
     except (TypeError, ValueError) as exc:
-        raise TypeError(f"{name} must be an array of real numbers, got {value!r}") from exc
+        raise TypeError(f"{name} must be an array of real numbers, got {_short(value)}") from exc
+
+
+def as_real(value, name: str) -> np.ndarray:
+    """``value`` as a new float array of real numbers; NaN and inf are allowed (e.g. a diverging loop's errors).
+
+    >>> as_real([1, float("nan")], "errors")
+    array([ 1., nan])
+    """
+    return _real_array(value, name)
 
 
 def as_finite(value, name: str, *, shape: tuple | None = None, dtype=float) -> np.ndarray:
@@ -53,11 +82,16 @@ def as_finite(value, name: str, *, shape: tuple | None = None, dtype=float) -> n
     return arr
 
 
-def as_scalar(value, name: str, *, positive: bool = False, nonnegative: bool = False) -> float:
-    """Return ``value`` as a finite float, optionally checking its sign.
+def as_scalar(value, name: str, *, positive: bool = False, nonnegative: bool = False,
+              maximum: float | None = None) -> float:
+    """Return ``value`` as a finite float, optionally checking its sign and an upper bound.
 
     >>> as_scalar(2, "length", positive=True)
     2.0
+    >>> as_scalar(1.5, "alpha", nonnegative=True, maximum=1.0)
+    Traceback (most recent call last):
+    ...
+    ValueError: alpha must be <= 1, got 1.5
     """
     if isinstance(value, (str, bytes, complex, np.complexfloating)) or (
         isinstance(value, np.ndarray) and value.dtype.kind not in _REAL_KINDS
@@ -65,14 +99,18 @@ def as_scalar(value, name: str, *, positive: bool = False, nonnegative: bool = F
         raise TypeError(f"{name} must be a real number, got {value!r}")
     try:
         x = float(value)
+    except OverflowError as exc:
+        raise ValueError(f"{name} must be a finite number, got {TOO_LARGE}") from exc
     except (TypeError, ValueError) as exc:
-        raise TypeError(f"{name} must be a number, got {value!r}") from exc
+        raise TypeError(f"{name} must be a number, got {_short(value)}") from exc
     if not np.isfinite(x):
         raise ValueError(f"{name} must be finite, got {x}")
     if positive and x <= 0:
         raise ValueError(f"{name} must be > 0, got {x}")
     if nonnegative and x < 0:
         raise ValueError(f"{name} must be >= 0, got {x}")
+    if maximum is not None and x > maximum:
+        raise ValueError(f"{name} must be <= {maximum:g}, got {x:g}")
     return x
 
 
@@ -106,3 +144,71 @@ def check_finite_result(value, what: str) -> np.ndarray:
     if not np.all(np.isfinite(arr)):
         raise ValueError(f"{what} overflows float64 (the result has inf or NaN): use smaller values")
     return arr
+
+
+def as_int(value, name: str, *, minimum: int = 0, maximum: int | None = None) -> int:
+    """Return ``value`` as an ``int`` in ``[minimum, maximum]``; bools and floats are refused (ValueError).
+
+    >>> as_int(3, "samples", minimum=1)
+    3
+    >>> as_int(2.5, "samples")
+    Traceback (most recent call last):
+    ...
+    ValueError: samples must be an integer >= 0, got 2.5
+    """
+    if isinstance(value, (str, bytes, complex, np.complexfloating)):
+        raise TypeError(f"{name} must be an integer, got {_short(value)}")
+    if isinstance(value, (bool, np.bool_)) or not isinstance(value, (int, np.integer)) or value < minimum or \
+            (maximum is not None and value > maximum):
+        bounds = f">= {minimum}" if maximum is None else f"in {minimum}..{maximum}"
+        raise ValueError(f"{name} must be an integer {bounds}, got {_short(value)}")
+    return int(value)
+
+
+def as_flag(value, name: str) -> bool:
+    """Return ``value`` as a ``bool``: only True, False (and numpy's bools) are flags.
+
+    >>> as_flag(True, "record_history")
+    True
+    """
+    if not isinstance(value, (bool, np.bool_)):
+        raise ValueError(f"{name} must be True or False, got {_short(value)}")
+    return bool(value)
+
+
+def check_magnitude(arr: np.ndarray, name: str, bound: float) -> np.ndarray:
+    """``arr`` (finite floats) if no entry exceeds ``bound`` in magnitude; otherwise a ValueError naming ``name``.
+
+    >>> check_magnitude(np.array([1e301]), "q", 1e300)
+    Traceback (most recent call last):
+    ...
+    ValueError: q must have entries of magnitude <= 1e+300, got 1e+301
+    """
+    big = float(np.max(np.abs(arr), initial=0.0))
+    if big > bound:
+        raise ValueError(f"{name} must have entries of magnitude <= {bound:g}, got {big:.3g}")
+    return arr
+
+
+def as_camera(camera, name: str = "camera") -> tuple:
+    """``(modelview (4, 4), projection (4, 4), viewport (4,))`` from a triple, each finite; messages name ``name``.
+
+    >>> [a.shape for a in as_camera((np.eye(4), np.eye(4), (0, 0, 100, 100)))]
+    [(4, 4), (4, 4), (4,)]
+    """
+    if not isinstance(camera, (tuple, list)) or len(camera) != 3:
+        raise TypeError(f"{name} must be a triple (modelview, projection, viewport), got {_short(camera)}")
+    return (as_finite(camera[0], f"{name}'s modelview", shape=(4, 4)),
+            as_finite(camera[1], f"{name}'s projection", shape=(4, 4)),
+            as_finite(camera[2], f"{name}'s viewport", shape=(4,)))
+
+
+def as_text(value, name: str, *, optional: bool = False) -> str | None:
+    """``value`` if it is a string (or None, when ``optional``); otherwise a TypeError naming ``name``.
+
+    >>> as_text(None, "title", optional=True) is None
+    True
+    """
+    if not (isinstance(value, str) or (optional and value is None)):
+        raise TypeError(f"{name} must be a string{' or None' if optional else ''}, got {_short(value)}")
+    return value

@@ -19,6 +19,11 @@ kind       meaning
 "none"     out of reach: no solution; ``closest`` is the reachable pose nearest the target
 ========== =====================================================================
 
+Any finite lengths work, from ``1e-300`` to ``1e308``: when the largest of the lengths and
+the target's coordinates is outside :data:`course.linalg.SAFE_RANGE`, all of them (and
+``tol``) are divided by a power of two near it (exactly), the angles found, and ``error`` and
+``wrist`` scaled back; so ``error`` is never inf.
+
 >>> import numpy as np
 >>> r = two_link(1.0, 1.0, [1.0, 1.0])
 >>> r.kind, len(r.solutions)
@@ -31,12 +36,14 @@ array([ 1.57079633, -1.57079633])
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
 
-from ._validate import as_finite, as_scalar
+from ._validate import _short, as_finite, as_scalar
 from .chain import _limit_rows
+from .linalg import _unit_scaled
 from .transforms import wrap_angle
 
 __all__ = ["TwoLink", "ThreeLink", "two_link", "three_link", "closest_solution", "wrap_angle", "DEFAULT_TOL"]
@@ -166,6 +173,12 @@ def _check_tol(tol):
     return as_scalar(tol, "tol", nonnegative=True)
 
 
+def _scaled(*values):
+    """``values`` (lengths and coordinates) divided by the power of two ``2**e`` of :func:`_unit_scaled`, and ``e``."""
+    scaled, e = _unit_scaled(np.array(values), 1)
+    return scaled.tolist(), e
+
+
 def two_link(l1, l2, target, *, tol: float = DEFAULT_TOL) -> TwoLink:
     """Every solution ``(q1, q2)`` putting the end of a planar two-link arm on ``target``.
 
@@ -203,8 +216,10 @@ def two_link(l1, l2, target, *, tol: float = DEFAULT_TOL) -> TwoLink:
     l2 = as_scalar(l2, "l2", positive=True)
     t = as_finite(target, "target", shape=(2,))
     tol = _check_tol(tol)
+    (l1, l2, tol, *t), e = _scaled(l1, l2, tol, *t)  # angles do not change with the scale
+    t = np.array(t)
     kind, sols, closest, interval = _two_link(l1, l2, t, tol)
-    error = float(np.linalg.norm(_end2(l1, l2, closest) - t))
+    error = math.ldexp(float(np.linalg.norm(_end2(l1, l2, closest) - t)), e)
     return TwoLink(kind, sols, closest, error, interval)
 
 
@@ -251,6 +266,8 @@ def three_link(l1, l2, l3, target, phi, *, tol: float = DEFAULT_TOL) -> ThreeLin
     t = as_finite(target, "target", shape=(2,))
     phi = as_scalar(phi, "phi")
     tol = _check_tol(tol)
+    (l1, l2, l3, tol, *t), e = _scaled(l1, l2, l3, tol, *t)  # angles do not change with the scale
+    t = np.array(t)
     u = np.array([np.cos(phi), np.sin(phi)])
     w = t - l3 * u
     kind, sols, closest, interval = _two_link(l1, l2, w, tol)
@@ -261,8 +278,8 @@ def three_link(l1, l2, l3, target, phi, *, tol: float = DEFAULT_TOL) -> ThreeLin
     sols = [with_q3(q) for q in sols]
     closest = with_q3(closest)
     end = _end2(l1, l2, closest) + l3 * np.array([np.cos(closest.sum()), np.sin(closest.sum())])
-    error = float(np.linalg.norm(end - t))
-    return ThreeLink(kind, sols, closest, error, interval, phi=phi, wrist=w)
+    error = math.ldexp(float(np.linalg.norm(end - t)), e)
+    return ThreeLink(kind, sols, closest, error, interval, phi=phi, wrist=np.ldexp(w, e))
 
 
 def closest_solution(solutions, q_current, limits=None, *, periodic=True, tol: float = 1e-12):
@@ -315,6 +332,8 @@ def closest_solution(solutions, q_current, limits=None, *, periodic=True, tol: f
     """
     q_current = as_finite(q_current, "q_current", shape=(None,))
     n = q_current.size
+    if isinstance(solutions, (str, bytes, dict)) or not (isinstance(solutions, TwoLink) or np.iterable(solutions)):
+        raise TypeError(f"solutions must be a TwoLink or a sequence of ({n},) arrays, got {_short(solutions)}")
     extra = []
     if isinstance(solutions, TwoLink):
         if solutions.kind == "infinite" and n == solutions.solutions[0].size:
@@ -334,7 +353,7 @@ def closest_solution(solutions, q_current, limits=None, *, periodic=True, tol: f
     rows = _limit_rows(None if limits is None else _rows_of(limits), n)
     lim = np.array(rows, dtype=float)
     lo, hi = lim[:, 0], lim[:, 1]
-    per = np.broadcast_to(np.asarray(periodic, dtype=bool), (n,))
+    per = _periodic(periodic, n)
     tol = _check_tol(tol)
 
     two_pi = 2.0 * np.pi
@@ -359,6 +378,17 @@ def closest_solution(solutions, q_current, limits=None, *, periodic=True, tol: f
     V = np.clip(V, lo, hi)  # within tol of a limit counts as on it: the answer never violates the limits
     dist = np.where(feasible, np.linalg.norm(V - q_current, axis=1), np.inf)
     return V[int(np.argmin(dist))].copy()
+
+
+def _periodic(periodic, n):
+    """``periodic`` as ``(n,)`` bools: one bool for every joint, or one per joint."""
+    try:
+        per = np.asarray(periodic)
+    except ValueError:  # ragged
+        per = np.asarray(None)
+    if per.dtype != bool or per.shape not in ((), (n,)):
+        raise ValueError(f"periodic must be True, False or ({n},) bools (one per joint), got {_short(periodic)}")
+    return np.broadcast_to(per, (n,))
 
 
 def _rows_of(limits):

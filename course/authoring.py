@@ -4,6 +4,7 @@ Usage::
 
     python -m course.authoring            # regenerate exercises/ from solutions/
     python -m course.authoring --check    # exit 1 if exercises/ is out of date
+    python -m course.authoring --solutions DIR --exercises DIR   # other folders
     python -m course.authoring release DIR   # the student release (course.release)
 
 The solution notebooks use nbgrader's markers and cell metadata, so the same files work
@@ -14,7 +15,20 @@ with nbgrader on a JupyterHub. In each generated exercise:
   cell where that ``raise`` lands at top level gets the nbval tag ``raises-exception``;
 - a markdown answer cell (``solution: true``) becomes a prompt, ``YOUR ANSWER HERE``;
 - ``### BEGIN HIDDEN TESTS`` ... ``### END HIDDEN TESTS`` regions are removed;
-- outputs and execution counts are cleared; cell metadata is kept.
+- outputs and execution counts are cleared; cell metadata is kept;
+- the notebook's metadata gets the generator's mark, ``course.generated_from``: the solution
+  it comes from (``"generated_from": "solutions/05-iterative-solver.ipynb"``).
+
+The generator replaces or deletes only notebooks it wrote: a notebook of the exercises
+folder is its own when it carries the mark and is named after the solution the mark names
+(a renamed copy is someone's work), or when it is exactly what the generator would write
+today without the mark (exercises generated before the mark existed). Before writing
+anything it checks every source (readable, valid) and the destination: never the solutions
+folder or the chapters (``notebooks/``), nor any folder holding a notebook with solution or
+hidden-test markers; no notebook of someone else's where an exercise would go. Then it
+writes the changed exercises in a folder beside the destination and renames them in, and
+deletes only its own exercises whose solution is gone. Other notebooks are left alone, and
+said so. A problem is one ``error: ...`` line and exit status 1, with nothing written.
 
 >>> src = "def f(x):\\n    ### BEGIN SOLUTION\\n    return 2 * x\\n    ### END SOLUTION\\n"
 >>> print(strip_solutions(src)[0])
@@ -28,14 +42,17 @@ from __future__ import annotations
 
 import argparse
 import copy
+import json
+import os
 import re
+import shutil
 import sys
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 
 import nbformat
 
-from ._files import write_atomic
+from ._files import CannotWrite, publish_folder, stage_beside
 
 __all__ = [
     "BEGIN_SOLUTION",
@@ -43,6 +60,8 @@ __all__ = [
     "BEGIN_HIDDEN",
     "END_HIDDEN",
     "ANSWER_PROMPT",
+    "GENERATED_FROM",
+    "generated_from",
     "strip_solutions",
     "strip_hidden_tests",
     "make_exercise",
@@ -60,6 +79,7 @@ END_HIDDEN = "### END HIDDEN TESTS"
 ANSWER_PROMPT = "YOUR ANSWER HERE"
 CODE_STUB = ("# YOUR CODE HERE", "raise NotImplementedError()")
 RAISES_TAG = "raises-exception"
+GENERATED_FROM = "generated_from"  # the generator's mark: metadata["course"]["generated_from"]
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -172,12 +192,39 @@ def exercise_cell(cell):
     return cell
 
 
-def make_exercise(nb):
-    """The student notebook generated from a solution notebook (a new notebook)."""
+def make_exercise(nb, source: str | None = None):
+    """The student notebook generated from a solution notebook (a new notebook), with the generator's mark.
+
+    ``source`` names the solution notebook in the mark (default ``solutions/<exercise id>.ipynb``).
+    """
     out = copy.deepcopy(nb)
     out.cells = [exercise_cell(c) for c in nb.cells]
     out.metadata.pop("widgets", None)
+    course = dict(out.metadata.get("course", {}))
+    course[GENERATED_FROM] = source or f"solutions/{course.get('exercise', 'exercise')}.ipynb"
+    out.metadata["course"] = course
     return out
+
+
+def generated_from(nb) -> str | None:
+    """The solution a notebook (or its JSON as a dict) says it was generated from; None without the mark."""
+    course = nb.get("metadata", {}).get("course") if isinstance(nb, dict) else None
+    value = course.get(GENERATED_FROM) if isinstance(course, dict) else None
+    return value if isinstance(value, str) and value else None
+
+
+def holds_solutions(nb) -> bool:
+    """Whether a notebook (or its JSON as a dict) has a solution or hidden-test marker: a source, not an exercise.
+
+    The exercises keep nbgrader's cell metadata (``solution: true`` included), so only the markers tell.
+    """
+    cells = nb.get("cells", []) if isinstance(nb, dict) else []
+    for cell in cells if isinstance(cells, list) else []:
+        source = cell.get("source", "") if isinstance(cell, dict) else ""
+        source = "".join(source) if isinstance(source, list) else str(source)
+        if any(line.strip() in (BEGIN_SOLUTION, BEGIN_HIDDEN) for line in source.splitlines()):
+            return True
+    return False
 
 
 def validate_source(nb, name: str = "notebook") -> list[str]:
@@ -223,10 +270,12 @@ def validate_source(nb, name: str = "notebook") -> list[str]:
 
 @dataclass
 class Outcome:
-    """What :func:`generate` did or found: files written (or stale) and problems."""
+    """What :func:`generate` did or found: exercises written or removed (or, with ``check``, that would be),
+    problems (then nothing was written), and notebooks of the destination left alone."""
 
     changed: list[str]
     problems: list[str]
+    left_alone: list[str] = field(default_factory=list)
 
     @property
     def ok(self) -> bool:
@@ -238,38 +287,132 @@ def render(nb) -> str:
     return nbformat.writes(nb) + "\n"
 
 
+def _unmarked(text: str) -> str:
+    """The same exercise as the generator wrote it before it marked its notebooks."""
+    nb = nbformat.reads(text, as_version=4)
+    nb.metadata["course"].pop(GENERATED_FROM, None)
+    return render(nb)
+
+
+def _read_sources(solutions: Path) -> tuple[dict[str, str], list[str]]:
+    """Exercise file name -> the text to write, from every solution notebook; and the problems found."""
+    if not solutions.is_dir():
+        return {}, [f"--solutions {solutions}: no such folder"]
+    sources = sorted(p for p in solutions.glob("*.ipynb") if p.is_file())
+    if not sources:
+        return {}, [f"--solutions {solutions}: no solution notebooks in it"]
+    texts, problems = {}, []
+    for src in sources:
+        try:
+            nb = nbformat.read(src, as_version=4)
+        except Exception as exc:  # noqa: BLE001 - any unreadable file is reported, not raised
+            problems.append(f"{src}: not a readable notebook ({type(exc).__name__}: {exc})")
+            continue
+        found = validate_source(nb, src.name)
+        problems.extend(found)
+        if not found:
+            texts[src.name] = render(make_exercise(nb, f"{solutions.name}/{src.name}"))
+    return texts, problems
+
+
+def _is_inside(path: Path, folder: Path) -> bool:
+    return path == folder or folder in path.parents
+
+
+def _destination_problems(exercises: Path, solutions: Path) -> list[str]:
+    """Why ``exercises`` cannot receive generated notebooks at all (not what is in it)."""
+    where = exercises.resolve()
+    if exercises.exists() and not exercises.is_dir():
+        return [f"--exercises {exercises}: is a file, not a folder"]
+    if _is_inside(where, solutions.resolve()):
+        return [f"--exercises {exercises}: is or lies in the solutions folder; the generator never writes there"]
+    for chapters in {ROOT / "notebooks", solutions.parent / "notebooks"}:
+        if _is_inside(where, chapters.resolve()):
+            return [f"--exercises {exercises}: is or lies in the chapters folder {chapters}; "
+                    "the generator never writes there"]
+    return []
+
+
+def _read_json(path: Path):
+    try:
+        return json.loads(path.read_text(encoding="utf-8"))
+    except (OSError, ValueError):
+        return None
+
+
+def _is_ours(path: Path, text: str | None) -> bool:
+    """Whether the notebook at ``path`` is the generator's: its mark names ``path``'s own name, or it is
+    exactly ``text`` (what the generator writes there now) without the mark."""
+    nb = _read_json(path)
+    mark = generated_from(nb)
+    if mark is not None:
+        return Path(mark).name == path.name
+    return text is not None and path.read_text(encoding="utf-8", errors="replace") == _unmarked(text)
+
+
+def _plan(texts: dict[str, str], exercises: Path) -> tuple[dict[str, str], list[Path], list[str], list[str]]:
+    """(exercises to write, own stale exercises to delete, notebooks left alone, problems) for ``exercises``."""
+    to_write = {name: text for name, text in texts.items()
+                if not (exercises / name).is_file() or (exercises / name).read_text(encoding="utf-8") != text}
+    stale, left_alone, problems = [], [], []
+    existing = sorted(exercises.glob("*.ipynb")) if exercises.is_dir() else []
+    for path in existing:
+        nb = _read_json(path) if path.is_file() else None
+        if holds_solutions(nb):
+            return {}, [], [], [f"--exercises {exercises}: holds solution notebooks ({path.name} has solution "
+                                "markers); the generator never writes into a folder of sources"]
+        ours = path.is_file() and not path.is_symlink() and _is_ours(path, texts.get(path.name))
+        if path.name in texts and not ours:
+            problems.append(f"{path} was not written by the generator (no {GENERATED_FROM} mark naming it): "
+                            "it would be replaced; move it away to regenerate it")
+        elif path.name not in texts:
+            (stale if ours else left_alone).append(path)
+    return to_write, stale, [str(p) for p in left_alone], problems
+
+
+def _write(exercises: Path, to_write: dict[str, str], stale: list[Path]) -> None:
+    """Write the new exercises in a folder beside ``exercises``, rename them in, then delete ``stale``."""
+    if not to_write and not stale:
+        return
+    stage = stage_beside(exercises)
+    try:
+        for name, text in to_write.items():
+            (stage / name).write_text(text, encoding="utf-8", newline="")
+        if not exercises.exists():
+            publish_folder(stage, exercises)  # a new folder appears whole
+            return
+        for name in to_write:
+            os.replace(stage / name, exercises / name)
+        for path in stale:
+            path.unlink()
+    finally:
+        shutil.rmtree(stage, ignore_errors=True)
+
+
 def generate(solutions: Path = ROOT / "solutions", exercises: Path = ROOT / "exercises", *,
              check: bool = False) -> Outcome:
     """Regenerate (or, with ``check``, compare) every exercise from its solution.
 
-    Returns the exercise files that changed (or are stale, missing or orphaned) and the
-    problems found in the sources. With ``check`` nothing is written.
+    Returns the exercise files that changed (or are stale, missing or orphaned), the problems
+    found (in the sources or the destination: then nothing is written) and the notebooks of
+    the destination that are not the generator's, left alone. With ``check`` nothing is written.
     """
     solutions, exercises = Path(solutions), Path(exercises)
-    changed, problems = [], []
-    sources = sorted(solutions.glob("*.ipynb"))
-    if not sources:
-        problems.append(f"no solution notebooks in {solutions}")
-    for src in sources:
-        nb = nbformat.read(src, as_version=4)
-        found = validate_source(nb, src.name)
-        problems.extend(found)
-        if found:
-            continue
-        text = render(make_exercise(nb))
-        dst = exercises / src.name
-        current = dst.read_text(encoding="utf-8") if dst.exists() else None
-        if current != text:
-            changed.append(str(dst))
-            if not check:
-                write_atomic(dst, text)
-    names = {s.name for s in sources}
-    for extra in sorted(exercises.glob("*.ipynb")):
-        if extra.name not in names:
-            changed.append(f"{extra} (no solution notebook of that name)")
-            if not check:
-                extra.unlink()
-    return Outcome(changed, problems)
+    texts, problems = _read_sources(solutions)
+    problems += _destination_problems(exercises, solutions)
+    if problems:
+        return Outcome([], problems)
+    to_write, stale, left_alone, problems = _plan(texts, exercises)
+    if problems:
+        return Outcome([], problems, left_alone)
+    changed = [str(exercises / name) for name in to_write]
+    changed += [f"{path} (removed: its solution notebook is gone)" for path in stale]
+    if not check:
+        try:
+            _write(exercises, to_write, stale)
+        except CannotWrite as exc:
+            return Outcome([], [f"--exercises {exercises} cannot be written: {exc}; nothing was written"], left_alone)
+    return Outcome(changed, [], left_alone)
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -285,12 +428,18 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--solutions", type=Path, default=ROOT / "solutions", help="source folder")
     parser.add_argument("--exercises", type=Path, default=ROOT / "exercises", help="generated folder")
     args = parser.parse_args(argv)
-    outcome = generate(args.solutions, args.exercises, check=args.check)
+    try:
+        outcome = generate(args.solutions, args.exercises, check=args.check)
+    except OSError as exc:  # the file system failed while writing (a disk full, a folder removed meanwhile)
+        print(f"error: --exercises {args.exercises}: {exc}", file=sys.stderr)
+        return 1
     for p in outcome.problems:
         print(f"error: {p}", file=sys.stderr)
     verb = "out of date" if args.check else "written"
     for c in outcome.changed:
         print(f"{verb}: {c}")
+    for path in outcome.left_alone:
+        print(f"left alone: {path} (not written by the generator)")
     if args.check and outcome.changed:
         print("exercises/ is out of date: run `python -m course.authoring`", file=sys.stderr)
     if outcome.problems or (args.check and outcome.changed):

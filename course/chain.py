@@ -9,6 +9,11 @@ the whole chain in the world.
 Batches come first: ``Q`` of shape ``(B, n)`` gives end points ``(B, d)`` and Jacobians
 ``(B, d, n)``, computed without a Python loop over ``B``.
 
+Magnitudes are bounded by :data:`MAX_MAGNITUDE` (``1e300``): link lengths, the offsets of
+``base`` and ``tip``, and joint values ``q`` (radians or lengths) beyond it are a ValueError
+naming them, so that no position, frame or Jacobian overflows to inf or NaN. (An angle of
+``1e300`` radians is legal but meaningless: wrap angles yourself if they grow.)
+
 >>> import numpy as np
 >>> arm = planar_chain([1.0, 1.0])
 >>> arm.end_point([0.0, np.pi / 2]).round(12)
@@ -26,10 +31,14 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ._validate import as_finite, as_q, as_scalar
+from ._validate import _short, as_finite, as_q, as_scalar, check_magnitude
 from .transforms import unit
 
-__all__ = ["Joint", "Chain", "planar_chain", "numerical_jacobian"]
+__all__ = ["Joint", "Chain", "planar_chain", "numerical_jacobian", "MAX_MAGNITUDE"]
+
+#: The largest magnitude of a link length, an offset of ``base`` or ``tip``, or a joint value:
+#: sums over a chain of up to a million such terms stay finite floats.
+MAX_MAGNITUDE = 1e300
 
 REVOLUTE = "revolute"
 PRISMATIC = "prismatic"
@@ -46,8 +55,8 @@ def _check_limits(limits, name: str = "limits") -> tuple[float, float]:
         raise TypeError(f"{name} must be real numbers (lo, hi), got complex values {limits!r}")
     try:
         lo, hi = (float(v) for v in pair)
-    except (TypeError, ValueError) as exc:
-        raise ValueError(f"{name} must be a pair (lo, hi) or None, got {limits!r}") from exc
+    except (TypeError, ValueError, OverflowError) as exc:
+        raise ValueError(f"{name} must be a pair of numbers (lo, hi) or None, got {_short(limits)}") from exc
     if np.isnan(lo) or np.isnan(hi):
         raise ValueError(f"{name} must not contain NaN, got {limits!r}")
     if lo == np.inf or hi == -np.inf:
@@ -73,8 +82,8 @@ class Joint:
     name: str | None = None
 
     def __post_init__(self):
-        if self.kind not in (REVOLUTE, PRISMATIC):
-            raise ValueError(f"kind must be 'revolute' or 'prismatic', got {self.kind!r}")
+        if not isinstance(self.kind, str) or self.kind not in (REVOLUTE, PRISMATIC):
+            raise ValueError(f"kind must be 'revolute' or 'prismatic', got {_short(self.kind)}")
         axis = as_finite(self.axis, "axis", shape=(None,))
         if axis.size == 2:
             axis = np.append(axis, 0.0)  # a 2D axis lies in the plane z = 0
@@ -82,7 +91,7 @@ class Joint:
             raise ValueError(f"axis must have 2 or 3 components, got {axis.tolist()}")
         axis = tuple(float(a) for a in unit(axis, "axis"))
         object.__setattr__(self, "axis", axis)
-        object.__setattr__(self, "length", as_scalar(self.length, "length", nonnegative=True))
+        object.__setattr__(self, "length", as_scalar(self.length, "length", nonnegative=True, maximum=MAX_MAGNITUDE))
         object.__setattr__(self, "limits", _check_limits(self.limits))
 
     @classmethod
@@ -115,13 +124,14 @@ def _check_transform(T, dim: int, name: str) -> np.ndarray:
     T = as_finite(T, name)
     if T.shape == (dim,):
         M = np.eye(dim + 1)
-        M[:dim, dim] = T
+        M[:dim, dim] = check_magnitude(T, name, MAX_MAGNITUDE)
         return M
     if T.shape != (dim + 1, dim + 1):
         raise ValueError(
             f"{name} must be a ({dim + 1}, {dim + 1}) transform or a ({dim},) offset for a {dim}D chain, "
             f"got shape {T.shape}"
         )
+    check_magnitude(T[:dim, dim], f"{name}'s offset", MAX_MAGNITUDE)
     R = T[:dim, :dim]
     if not np.allclose(R.T @ R, np.eye(dim), atol=1e-9) or np.linalg.det(R) < 0:
         raise ValueError(f"{name} must be rigid: its rotation block must be orthonormal with det +1")
@@ -155,8 +165,12 @@ class Chain:
     _c: dict = field(init=False, repr=False)
 
     def __post_init__(self):
-        if self.dim not in (2, 3):
-            raise ValueError(f"dim must be 2 or 3, got {self.dim!r}")
+        if isinstance(self.dim, (bool, np.bool_)) or not isinstance(self.dim, (int, np.integer)) or \
+                self.dim not in (2, 3):
+            raise ValueError(f"dim must be 2 or 3, got {_short(self.dim)}")
+        object.__setattr__(self, "dim", int(self.dim))
+        if isinstance(self.joints, (str, bytes)) or not np.iterable(self.joints):
+            raise TypeError(f"joints must be a sequence of Joint, got {_short(self.joints)}")
         joints = tuple(self.joints)
         if not joints:
             raise ValueError("joints must contain at least one Joint")
@@ -208,6 +222,7 @@ class Chain:
             if key in c:
                 c[key].setflags(write=False)
         c["has_limits"] = bool(np.isfinite(limits).any())
+        c["size"] = float(c["lengths"].sum() + np.linalg.norm(self.tip[:d, d]) + np.linalg.norm(self.base[:d, d]))
         object.__setattr__(self, "_c", c)
 
     # -- description --------------------------------------------------------------------
@@ -281,6 +296,15 @@ class Chain:
         """Upper bound on the distance from base to end: sum of link lengths (revolute-only chains)."""
         return float(self._c["lengths"].sum() + np.linalg.norm(self.tip[: self.dim, self.dim]))
 
+    @property
+    def size(self) -> float:
+        """The chain's size: its link lengths plus the lengths of the tip and base offsets (a length).
+
+        >>> planar_chain([1.0, 2.0], base=[3.0, 4.0]).size
+        8.0
+        """
+        return self._c["size"]
+
     def __repr__(self) -> str:
         kinds = "".join("R" if j.is_revolute else "P" for j in self.joints)
         return f"Chain({self.dim}D, {self.n} joints {kinds}, lengths={self._c['lengths'].round(4).tolist()})"
@@ -298,8 +322,10 @@ class Chain:
         return Chain(joints, dim=self.dim, base=self.base, tip=self.tip)
 
     def within_limits(self, q, *, tol: float = 0.0) -> bool | np.ndarray:
-        """True where every joint of ``q`` (or of each row of ``Q``) lies in its limits."""
+        """True where every joint of ``q`` (or of each row of ``Q``) lies in its limits (``tol >= 0`` of slack)."""
         q = as_q(q, self.n)
+        if not (type(tol) is float and 0.0 <= tol < math.inf):
+            tol = as_scalar(tol, "tol", nonnegative=True)
         lo, hi = self.limits[:, 0], self.limits[:, 1]
         return np.all((q >= lo - tol) & (q <= hi + tol), axis=-1)
 
@@ -307,10 +333,12 @@ class Chain:
     def _q(self, q) -> np.ndarray:
         """``as_q`` with a fast path for float arrays of the right shape (never copied, never written)."""
         if type(q) is np.ndarray and q.dtype == np.float64 and 1 <= q.ndim <= 2 and q.shape[-1] == self.n:
-            finite = math.isfinite(q.dot(q)) if q.ndim == 1 else bool(np.isfinite(q).all())
-            if finite:
+            # |q_i| <= sqrt(q . q) < 1.4e154 when the dot product is finite; a batch is checked entry by entry
+            small = math.isfinite(q.dot(q)) if q.ndim == 1 else \
+                -MAX_MAGNITUDE <= np.minimum.reduce(q, axis=None) and np.maximum.reduce(q, axis=None) <= MAX_MAGNITUDE
+            if small:
                 return q
-        return as_q(q, self.n)  # converts, or raises naming q (a huge finite q passes here)
+        return check_magnitude(as_q(q, self.n), "q", MAX_MAGNITUDE)  # converts, or raises naming q
 
     def _planar_steps(self, q, keep_theta: bool = False):
         """The world steps of the links of a 2D chain, and the tip's offset, batch-first.
@@ -653,6 +681,15 @@ class Chain:
         return self._jacobian_columns(self._q(q), i, s)
 
 
+def _as_chain(chain, name: str = "chain", *, dim: int | None = None) -> Chain:
+    """``chain`` if it is a :class:`Chain` (of dimension ``dim``, if given); else an error naming ``name``."""
+    if not isinstance(chain, Chain):
+        raise TypeError(f"{name} must be a course.Chain, got {type(chain).__name__}")
+    if dim is not None and chain.dim != dim:
+        raise ValueError(f"{name} must be a {dim}D chain here, got a {chain.dim}D chain")
+    return chain
+
+
 def _dot_last(A, v):
     """``A @ v`` over the last axis; einsum's single-threaded loop for batches (no BLAS threads)."""
     return A @ v if A.ndim == 1 else np.einsum("...n,n->...", A, v)
@@ -681,11 +718,11 @@ def _xy(x, y) -> np.ndarray:
 def _limit_rows(limits, n: int):
     if limits is None:
         return [(-np.inf, np.inf)] * n
-    if isinstance(limits, np.ndarray) and limits.ndim == 1 and limits.shape == (2,) and n != 2:
-        limits = [limits] * n
+    if isinstance(limits, (str, bytes, dict)) or not np.iterable(limits):
+        raise ValueError(f"limits must be None, one (lo, hi) pair or one pair per joint ({n}), got {_short(limits)}")
     rows = list(limits)
-    if len(rows) == 2 and n != 2 and all(np.isscalar(v) for v in rows):
-        rows = [tuple(rows)] * n  # one (lo, hi) pair for every joint
+    if len(rows) == 2 and all(np.ndim(v) == 0 and v is not None for v in rows):
+        rows = [tuple(rows)] * n  # one (lo, hi) pair for every joint (rows would be pairs or None)
     if len(rows) != n:
         raise ValueError(f"limits must have one (lo, hi) row per joint ({n}), got {len(rows)} rows")
     return [_check_limits(r, f"limits[{i}]") for i, r in enumerate(rows)]
@@ -699,7 +736,7 @@ def planar_chain(lengths, limits=None, *, base=None, tip=None) -> Chain:
     >>> planar_chain([1, 0.5], limits=[(-1, 1), (0, np.pi)]).limits.tolist()
     [[-1.0, 1.0], [0.0, 3.141592653589793]]
     """
-    lengths = as_finite(lengths, "lengths", shape=(None,))
+    lengths = check_magnitude(as_finite(lengths, "lengths", shape=(None,)), "lengths", MAX_MAGNITUDE)
     if lengths.size == 0:
         raise ValueError("lengths must contain at least one link length")
     if np.any(lengths <= 0):
@@ -716,11 +753,18 @@ def numerical_jacobian(f, q, h: float = 1e-6) -> np.ndarray:
     >>> np.allclose(numerical_jacobian(arm.end_point, [0.3, 0.4]), arm.jacobian([0.3, 0.4]))
     True
     """
+    if not callable(f):
+        raise TypeError(f"f must be a function of q, got {_short(f)}")
     q = as_finite(q, "q", shape=(None,))
+    if q.size == 0:
+        raise ValueError("q must have at least one entry")
     h = as_scalar(h, "h", positive=True)
     cols = []
     for j in range(q.size):
         dq = np.zeros_like(q)
         dq[j] = h
-        cols.append((np.asarray(f(q + dq), dtype=float) - np.asarray(f(q - dq), dtype=float)) / (2 * h))
-    return np.stack(cols, axis=-1)
+        cols.append((as_finite(f(q + dq), "f(q + h e_j)") - as_finite(f(q - dq), "f(q - h e_j)")) / (2 * h))
+    J = np.stack(cols, axis=-1)
+    if not np.isfinite(J).all():
+        raise ValueError(f"the differences of f at q={q.tolist()} with h={h:g} overflow float64: use a smaller q or h")
+    return J

@@ -67,6 +67,7 @@ import functools
 import importlib
 import importlib.util
 import inspect
+import math
 import sys
 import time
 import types
@@ -77,6 +78,8 @@ from dataclasses import asdict, dataclass, field
 from pathlib import Path
 
 import numpy as np
+
+from ._validate import _short, as_finite, as_real, as_scalar, as_text
 
 __all__ = [
     "RECORD_MIME",
@@ -199,7 +202,7 @@ def fmt(value, precision: int = 4) -> str:
         if value is None or isinstance(value, (str, bytes, dict)):
             raise TypeError
         arr = np.asarray(value, dtype=float)
-    except (TypeError, ValueError):
+    except (TypeError, ValueError, OverflowError):
         text = repr(value)
         return text if len(text) <= 200 else text[:197] + "..."
     if arr.size > 64:
@@ -222,9 +225,44 @@ def _as_array(value, what: str) -> np.ndarray:
         fail(f"{what} returned None (is a `return` missing?)")
     try:
         arr = np.asarray(value, dtype=float)
-    except (TypeError, ValueError):
-        fail(f"{what} should return numbers, got {fmt(value)}")
+    except (TypeError, ValueError, OverflowError):
+        fail(f"{what} should return (finite) numbers, got {fmt(value)}")
     return arr
+
+
+# -- the author's arguments: a mistake in a check is an error where the check is written ----------------
+
+
+def _author_tolerances(atol, rtol) -> tuple[float, float]:
+    """``atol, rtol`` as floats >= 0; inf is allowed (then any finite value is close enough)."""
+    return tuple(math.inf if isinstance(v, (float, np.floating)) and v == math.inf else
+                 as_scalar(v, name, nonnegative=True) for v, name in ((atol, "atol"), (rtol, "rtol")))
+
+
+def _author_mistakes(mistakes) -> tuple:
+    if isinstance(mistakes, (str, bytes)) or not np.iterable(mistakes):
+        raise TypeError(f"mistakes must be a sequence of Mistake, got {_short(mistakes)}")
+    mistakes = tuple(mistakes)
+    if not all(isinstance(m, Mistake) for m in mistakes):
+        raise TypeError(f"mistakes must be a sequence of Mistake, got {_short(mistakes)}")
+    return mistakes
+
+
+def _author_paths(paths, name: str) -> list:
+    """Dotted paths, as a list of strings."""
+    if isinstance(paths, (str, bytes)) or not np.iterable(paths):
+        raise TypeError(f"{name} must be a list of dotted paths (strings), got {_short(paths)}")
+    paths = list(paths)
+    for path in paths:
+        as_text(path, name)
+    return paths
+
+
+def _author_items(items, name: str) -> list:
+    """A non-empty list or tuple (the options of a choice, the items of a ranking)."""
+    if not isinstance(items, (list, tuple)) or not items:
+        raise TypeError(f"{name} must be a non-empty list, got {_short(items)}")
+    return list(items)
 
 
 def expect_shape(value, shape: tuple, what: str) -> np.ndarray:
@@ -239,8 +277,12 @@ def expect_shape(value, shape: tuple, what: str) -> np.ndarray:
     ...
     course.checks.CheckFailed: J has shape (3, 2), expected shape (2, 3): rows and columns swapped?
     """
+    if not isinstance(shape, tuple) or not all(isinstance(k, (int, np.integer)) and not isinstance(k, bool) and k >= 0
+                                               for k in shape):
+        raise TypeError(f"shape must be a tuple of integers >= 0, got {_short(shape)}")
+    what = as_text(what, "what")
     arr = _as_array(value, what)
-    shape = tuple(shape)
+    shape = tuple(int(k) for k in shape)
     if arr.shape != shape:
         hint = ": rows and columns swapped?" if arr.ndim == 2 and arr.shape == shape[::-1] else ""
         fail(f"{what} has shape {arr.shape}, expected shape {shape}{hint}")
@@ -267,7 +309,14 @@ def expect_raises(exception, func: Callable, *args, what: str = "", **kwargs) ->
     >>> print(q.run().parts[0].message)
     f(0.0) raised ZeroDivisionError: division by zero, expected a ValueError
     """
-    name = exception if isinstance(exception, str) else exception.__name__
+    if isinstance(exception, str) and exception.isidentifier():
+        name = exception
+    elif isinstance(exception, type) and issubclass(exception, BaseException):
+        name = exception.__name__
+    else:
+        raise TypeError(f"exception must be an exception class or its name, got {_short(exception)}")
+    if not callable(func):
+        raise TypeError(f"func must be the student's function, got {_short(func)}")
     try:
         out = func(*args, **kwargs)
     except StudentError as exc:
@@ -296,6 +345,11 @@ class Mistake:
 
     value: object
     message: str
+
+    def __post_init__(self):
+        if not callable(self.value):
+            as_finite(self.value, "value")  # a wrong value to compare with: finite numbers
+        as_text(self.message, "message")
 
     def matches(self, actual, *, atol: float = 1e-6, rtol: float = 1e-6) -> bool:
         """Whether ``actual`` is this mistake's value (or satisfies its predicate)."""
@@ -329,8 +383,13 @@ def diagnose(actual, expected, mistakes: Iterable[Mistake] = (), *, atol: float 
     >>> diagnose([1.0, 0.0], [1.0, 2.0])
     ''
     """
-    arr = np.asarray(actual, dtype=float)
-    exp = np.asarray(expected, dtype=float)
+    exp = as_finite(expected, "expected")
+    mistakes = _author_mistakes(mistakes)
+    atol, rtol = _author_tolerances(atol, rtol)
+    try:
+        arr = np.asarray(actual, dtype=float)
+    except (TypeError, ValueError, OverflowError):
+        return ""  # not numbers: nothing to recognise
     for m in mistakes:
         if m.matches(arr, atol=atol, rtol=rtol):
             return m.message
@@ -373,7 +432,9 @@ def expect_close(actual, expected, what: str, *, atol: float = 1e-6, rtol: float
     course.checks.CheckFailed: f(q) differs at index 0: expected [1.0, 2.5], got [-1.0, -2.5];
     it is the negative of the expected value: check a sign
     """
-    expected = np.asarray(expected, dtype=float)
+    expected = as_finite(expected, "expected")
+    atol, rtol = _author_tolerances(atol, rtol)
+    mistakes = _author_mistakes(mistakes)
     arr = expect_shape(actual, expected.shape, what)
     if not np.all(np.isfinite(arr)):
         fail(f"{what} contains NaN or inf: got {fmt(arr)}")
@@ -407,10 +468,16 @@ def expect_number(value, expected: float, what: str, *, atol: float = 0.0, rtol:
     course.checks.CheckFailed: your angle is 28.65, which is not within 0.02 of the expected value;
     it is the expected value in degrees: the API works in radians
     """
+    expected = as_scalar(expected, "expected")
+    atol, rtol = _author_tolerances(atol, rtol)
+    what, mistakes = as_text(what, "what"), _author_mistakes(mistakes)
     if isinstance(value, (bool, np.bool_)) or not isinstance(value, (int, float, np.integer, np.floating)) \
-            and not (isinstance(value, np.ndarray) and value.size == 1):
+            and not (isinstance(value, np.ndarray) and value.size == 1 and value.dtype.kind in "iuf"):
         fail(f"{what} should be a number, got {fmt(value)}")
-    x = float(np.asarray(value, dtype=float).reshape(()))
+    try:
+        x = float(np.asarray(value, dtype=float).reshape(()))
+    except OverflowError:
+        x = math.inf
     if not np.isfinite(x):
         fail(f"{what} should be a finite number, got {x}")
     tol = atol + rtol * abs(expected)
@@ -433,7 +500,14 @@ def expect_choice(value, options: Sequence, correct, what: str, *, why: str = ""
     ...
     course.checks.CheckFailed: your choice should be one of 'a', 'b', 'c', got 'd'
     """
-    options = list(options)
+    options = _author_items(options, "options")
+    try:
+        known = correct in options
+    except ValueError:  # an array compared with the options
+        known = False
+    if not known:
+        raise ValueError(f"correct must be one of the options {options}, got {_short(correct)}")
+    what, why = as_text(what, "what"), as_text(why, "why")
     if isinstance(value, str):
         value = value.strip()
     if value not in options:
@@ -459,6 +533,7 @@ def expect_ranking(value, correct: Sequence, what: str) -> list:
     ...
     course.checks.CheckFailed: your ranking should order exactly 'ccd', 'dls', 'pinv', got ['dls', 'ccd']
     """
+    correct, what = _author_items(correct, "correct"), as_text(what, "what")
     items = ", ".join(sorted(map(repr, correct)))
     if not isinstance(value, (list, tuple)):
         fail(f"{what} should be a list of {items} in some order, got {fmt(value)}")
@@ -487,7 +562,8 @@ def describe_convergence(errors, tol: float) -> str:
     |E| at steps 0, 1, 2: 1, 1, 1; at the end (step 3): 1.
     The error does not change: are q and E = target - f(q) updated at every step?
     """
-    e = np.asarray(errors, dtype=float).ravel()
+    e = as_real(errors, "errors").ravel()  # NaN and inf are allowed: they are what is described
+    tol = as_scalar(tol, "tol", nonnegative=True)
     if e.size == 0:
         return "no step was recorded"
     first = ", ".join(f"{x:.3g}" for x in e[:3])
@@ -648,7 +724,6 @@ def forbidden_names(func: Callable, forbid: Iterable[str]) -> list[str]:
             targets[path] = None
     private = private_names()
     found: set[str] = set()  # the very object was reached
-    by_name: dict[str, int] = {}  # only an attribute of that name was: path -> how many of its parts were seen
     seen: set[int] = set()
 
     def judge(obj) -> None:
@@ -677,9 +752,11 @@ def forbidden_names(func: Callable, forbid: Iterable[str]) -> list[str]:
         globs = getattr(f, "__globals__", {})
         names, attrs = _loaded_names(code)
         captured = [*(getattr(f, "__defaults__", None) or ()), *(getattr(f, "__kwdefaults__", None) or {}).values()]
-        for cell in getattr(f, "__closure__", None) or ():
+        free = {}
+        for var, cell in zip(code.co_freevars, getattr(f, "__closure__", None) or (), strict=False):
             try:
                 captured.append(cell.cell_contents)
+                free[var] = cell.cell_contents
             except ValueError:  # an empty cell
                 continue
         for name in names:
@@ -692,81 +769,43 @@ def forbidden_names(func: Callable, forbid: Iterable[str]) -> list[str]:
             judge(obj)
             if isinstance(obj, (types.FunctionType, functools.partial)) and not _from_course(obj):
                 visit(obj)
-        own = {n for n in names if isinstance(globs.get(n), types.FunctionType) and not _from_course(globs.get(n))}
-        context = set(attrs)  # the names reached, with the real names of the modules loaded (np -> numpy)
-        for name in names:
-            module = globs.get(name)
-            if isinstance(module, types.ModuleType):
-                context.update(module.__name__.split("."))
-        for path in targets:
-            parts = path.split(".")
-            if parts[-1] in attrs and parts[-1] not in own:
-                by_name[path] = max(by_name.get(path, 0), sum(piece in context for piece in parts[:-1]))
-        for name in (attrs | names) - own:
-            if name in private and (globs.get(name) is None or _from_course(globs.get(name))):
-                found.add(private[name])
+        for obj in _attribute_objects(code, globs, free):  # np.linalg.pinv, Chain.frames: the objects they name
+            judge(obj)
 
     visit(func)
-    # the objects reached first, in the order of ``forbid``; then mere name matches, the most
-    # plausible first (np.linalg.pinv names numpy.linalg.pinv before course.linalg.pinv)
+    # Only objects count: a name that merely looks like a forbidden one (np.linalg.solve where
+    # course.solve is forbidden, an own object's .frames, a variable _q) is the student's. What a value
+    # calls (chain.frames(q)) is seen at run time (course.callwatch).
     order = {path: k for k, path in enumerate(forbid)}
-    named = sorted(set(by_name) - found, key=lambda p: (-by_name[p], order.get(p, len(order))))
-    return sorted(found, key=lambda p: (order.get(p, len(order)), p)) + named
+    return sorted(found, key=lambda p: (order.get(p, len(order)), p))
 
 
-class _Tripwire:
-    """Replace the forbidden callables by wrappers that note a call, while the student's code runs."""
-
-    def __init__(self, forbid: Iterable[str]):
-        self.forbid = list(forbid)
-        self.hit: str | None = None
-        self._saved: list[tuple[object, str, object]] = []
-        self._wrappers: set[int] = set()
-
-    def __enter__(self):
-        for path in self.forbid:
-            try:
-                owner, name, obj = _resolve(path)
-            except (ImportError, AttributeError):
-                continue
-            if not callable(obj) or id(obj) in self._wrappers:
-                continue  # an alias of a path wrapped above keeps that path's name
-            raw = owner.__dict__.get(name, obj) if isinstance(owner, type) else obj
-            wrapper = self._wrap(path, raw, obj)
-            self._wrappers.add(id(wrapper))
-            places = [(owner, name)]
-            if not isinstance(owner, type):  # a function: also where other modules of the package imported it
-                places += [(module, key) for module in list(sys.modules.values())
-                           if getattr(module, "__name__", "").split(".")[0] == "course" and module is not owner
-                           for key, value in list(vars(module).items()) if value is raw]
-            for where, key in places:
-                self._saved.append((where, key, getattr(where, "__dict__", {}).get(key, raw)))
-                setattr(where, key, wrapper)
-        return self
-
-    def _wrap(self, path, raw, obj):
-        trip = self
-
-        if isinstance(raw, (staticmethod, classmethod)):
-            return raw  # not used by the package for the things asked
-
-        def wrapper(*args, **kwargs):
-            if trip.hit is None:
-                trip.hit = path
-            return raw(*args, **kwargs)
-
-        try:
-            wrapper.__wrapped__ = raw
-            wrapper.__name__ = getattr(raw, "__name__", "wrapper")
-        except (AttributeError, TypeError):
-            pass
-        return wrapper
-
-    def __exit__(self, *exc):
-        while self._saved:
-            owner, name, raw = self._saved.pop()
-            setattr(owner, name, raw)
-        return False
+def _attribute_objects(code: types.CodeType, globs: dict, free: dict | None = None) -> list:
+    """The objects that attribute chains from a global (or closed-over) module or class in ``code`` name
+    (``np.linalg.pinv``, ``Chain.frames``), looked up without running any of the student's code."""
+    out, free = [], free or {}
+    for co in _code_objects(code):
+        obj = None
+        for ins in dis.get_instructions(co):
+            if ins.opname in ("LOAD_GLOBAL", "LOAD_NAME", "LOAD_DEREF", "LOAD_CLASSDEREF"):
+                name = str(ins.argval).removeprefix("NULL + ").removesuffix(" + NULL")
+                found = free.get(name) if ins.opname in ("LOAD_DEREF", "LOAD_CLASSDEREF") else \
+                    globs.get(name, getattr(builtins, name, None))
+                obj = found if isinstance(found, (types.ModuleType, type)) else None
+            elif ins.opname in ("LOAD_ATTR", "LOAD_METHOD") and obj is not None:
+                attr = str(ins.argval).removeprefix("NULL|self + ").removesuffix(" + NULL|self")
+                try:  # a module's own lookup (course's lazy names); a class's without running descriptors
+                    value = getattr(obj, attr) if isinstance(obj, types.ModuleType) else inspect.getattr_static(obj,
+                                                                                                              attr)
+                except Exception:  # noqa: BLE001 - no such attribute, or a module that failed to give it
+                    obj = None
+                    continue
+                value = value.__func__ if isinstance(value, (staticmethod, classmethod)) else value
+                out.append(value)
+                obj = value if isinstance(value, (types.ModuleType, type)) else None
+            elif ins.opname not in ("CACHE", "PRECALL", "EXTENDED_ARG"):
+                obj = None
+    return out
 
 
 # -- questions and their parts ------------------------------------------------------------------
@@ -843,6 +882,109 @@ def _innermost_function(exc: BaseException) -> str:
 # -- backends: where the answer comes from, and where the result goes -------------------------------
 
 
+# -- arguments the student's function must leave as they were ------------------------------------
+
+
+def _same(a, b) -> bool:
+    """Whether ``b`` holds what ``a`` held: arrays, lists, tuples, dicts and numbers by value (NaN equals
+    NaN); other objects by their public attributes, the same way."""
+    if isinstance(a, np.ndarray) or isinstance(b, np.ndarray):
+        return (isinstance(a, np.ndarray) and isinstance(b, np.ndarray) and a.shape == b.shape
+                and a.dtype == b.dtype and bool(np.array_equal(a, b, equal_nan=a.dtype.kind in "fc")))
+    if isinstance(a, (list, tuple)):
+        return type(a) is type(b) and len(a) == len(b) and all(_same(x, y) for x, y in zip(a, b, strict=True))
+    if isinstance(a, dict):
+        return isinstance(b, dict) and a.keys() == b.keys() and all(_same(a[k], b[k]) for k in a)
+    if isinstance(a, float) and isinstance(b, float) and a != a and b != b:
+        return True
+    if isinstance(a, (int, float, complex, str, bytes, bool, type(None))):
+        return type(a) is type(b) and a == b
+    if callable(a) or not hasattr(a, "__dict__"):
+        return True  # functions, modules and opaque objects: nothing the check reads later
+    public = {k: v for k, v in vars(a).items() if not k.startswith("_")}
+    other = {k: v for k, v in getattr(b, "__dict__", {}).items() if not k.startswith("_")}
+    return _same(public, other)
+
+
+def argument_copies(args: tuple, kwargs: dict) -> tuple[tuple, dict]:
+    """Deep copies of a call's arguments: the student's function gets these, the check keeps its own."""
+    import copy
+
+    def copied(value):
+        try:
+            return copy.deepcopy(value)
+        except Exception:  # noqa: BLE001 - not copyable (a generator, a lock): passed as it is
+            return value
+
+    return tuple(copied(a) for a in args), {k: copied(v) for k, v in kwargs.items()}
+
+
+def changed_arguments(func, before: tuple[tuple, dict], after: tuple[tuple, dict]) -> list[str]:
+    """The arguments of ``func`` (named from its signature where it has one) that the call changed in place.
+
+    >>> def scale(q, k=2.0):
+    ...     q *= k
+    ...     return q
+    >>> q = np.ones(2)
+    >>> before = argument_copies((q,), {})
+    >>> _ = scale(q)
+    >>> changed_arguments(scale, before, ((q,), {}))
+    ['q']
+    """
+    try:
+        names = [p.name for p in inspect.signature(func).parameters.values()
+                 if p.kind in (p.POSITIONAL_ONLY, p.POSITIONAL_OR_KEYWORD)]
+    except (TypeError, ValueError):
+        names = []
+    out = []
+    for i, (old, new) in enumerate(zip(before[0], after[0], strict=True)):
+        if not _same(old, new):
+            out.append(names[i] if i < len(names) else f"argument {i + 1}")
+    out += [k for k in before[1] if not _same(before[1][k], after[1].get(k))]
+    return out
+
+
+def changed_message(names: Sequence[str]) -> str:
+    """What a part says when the student's function changed its arguments in place."""
+    which = ", ".join(names[:5])
+    plural = "s" if len(names) > 1 else ""
+    return (f"changed its argument{plural} {which} in place: a function must leave its inputs as they were "
+            "(work on a copy, e.g. `q = np.array(q, dtype=float)`)")
+
+
+class _OverTime(BaseException):
+    """A call of the student's function ran past its time limit (raised by an alarm in the main thread)."""
+
+
+@contextlib.contextmanager
+def _time_limit(seconds: float):
+    """Interrupt the ``with`` block after ``seconds`` (a SIGALRM in the main thread; elsewhere, no limit).
+
+    The alarm repeats every second until the block ends. A loop that catches every exception
+    (``except BaseException``) cannot be stopped from inside the kernel; the grader kills its sandbox.
+    """
+    import signal
+    import threading
+
+    if not hasattr(signal, "setitimer") or threading.current_thread() is not threading.main_thread():
+        yield
+        return
+
+    def on_alarm(signum, frame):
+        raise _OverTime
+
+    previous = signal.signal(signal.SIGALRM, on_alarm)
+    old_delay, old_interval = signal.setitimer(signal.ITIMER_REAL, max(seconds, 0.001), 1.0)
+    start = time.monotonic()
+    try:
+        yield
+    finally:
+        signal.setitimer(signal.ITIMER_REAL, 0)
+        signal.signal(signal.SIGALRM, previous)
+        if old_delay:  # an outer alarm (the grader's own deadline) goes on where it was
+            signal.setitimer(signal.ITIMER_REAL, max(old_delay - (time.monotonic() - start), 0.001), old_interval)
+
+
 class LocalBackend:
     """The self-check inside the student's notebook: the answer is in the notebook's namespace.
 
@@ -873,29 +1015,44 @@ class LocalBackend:
             return None
         try:
             static = forbidden_names(obj, question.forbid)
-        except Exception:  # noqa: BLE001 - inspection is best effort; the tripwire still runs
+        except Exception:  # noqa: BLE001 - inspection is best effort; the run-time record still holds
             static = []
         return ForbiddenUse(static[0]) if static else None
 
     def wrap(self, question: Question, obj) -> Callable:
         """``obj`` wrapped so that calls raise the exceptions of this module (see :class:`Question`)."""
-        tripwire = _Tripwire(question.forbid)
+        from .callwatch import forbidden_code, graded_call, install, reached, verdict
+
+        install()  # the record of what a call runs (course.callwatch), as in the official grader
+        forbidden = forbidden_code(question.forbid)
         name = question.answer
 
         def call(*args, **kwargs):
             call.count += 1
             text = _call_text(name, args, kwargs)
+            theirs = argument_copies(args, kwargs)  # the check's own arguments are never changed
+            failure = None
             try:
-                with tripwire:
-                    out = obj(*args, **kwargs)
-            except NotImplementedError as exc:
-                raise NotImplementedByStudent(_innermost_function(exc)) from exc
-            except KeyboardInterrupt:
-                raise
-            except (Exception, SystemExit) as exc:  # the student's code failed (or called sys.exit)
-                raise StudentError(f"{type(exc).__name__}: {exc}", text, exception_names(exc)) from exc
-            if tripwire.hit:
-                raise ForbiddenUse(tripwire.hit)
+                with _time_limit(question.time_limit):
+                    out = graded_call(obj, theirs[0], theirs[1])
+            except BaseException as exc:  # noqa: BLE001 - judged below, after the record
+                failure = exc
+            found = verdict(reached(), forbidden)
+            if isinstance(failure, _OverTime):
+                raise StudentCallFailed(f"took longer than {question.time_limit:g} s (an infinite loop?)", text)
+            if found is not None:
+                path, reason, line = found
+                raise ForbiddenUse(path, reason="flagged" if reason == "tampered" else reason, line=line)
+            if isinstance(failure, NotImplementedError):
+                raise NotImplementedByStudent(_innermost_function(failure)) from failure
+            if isinstance(failure, (Exception, SystemExit)):  # the student's code failed (or called sys.exit)
+                raise StudentError(f"{type(failure).__name__}: {failure}", text, exception_names(failure)) \
+                    from failure
+            if failure is not None:
+                raise failure  # KeyboardInterrupt and the like
+            changed = changed_arguments(obj, (args, kwargs), theirs)
+            if changed:
+                raise StudentCallFailed(changed_message(changed), text)
             return out
 
         call.__name__ = name
@@ -974,33 +1131,47 @@ class Question:
     namespace : dict, optional
         Where to look ``answer`` up; default the caller's globals (the notebook).
     time_limit : float, optional
-        Seconds; a part whose calls take longer in total fails with "too slow".
+        Seconds (> 0); a part whose calls take longer in total fails with "too slow".
+
+    An author's mistake is an error where the question is written: a ``points`` that is not
+    a positive number, parts whose points add up to more than the question's ``points``
+    (checked by :meth:`part` as each is registered), names that are not strings.
     """
 
     def __init__(self, grade_id: str, points: float, answer: str, *, forbid: Iterable[str] = (),
                  expects: str = "function", namespace: dict | None = None, time_limit: float = 10.0):
-        if expects not in ("function", "value"):
-            raise ValueError(f"expects must be 'function' or 'value', got {expects!r}")
-        self.grade_id = grade_id
-        self.points = points
-        self.answer = answer
-        self.forbid = list(forbid)
+        if not isinstance(expects, str) or expects not in ("function", "value"):
+            raise ValueError(f"expects must be 'function' or 'value', got {_short(expects)}")
+        if namespace is not None and not isinstance(namespace, dict):
+            raise TypeError(f"namespace must be a dict or None, got {_short(namespace)}")
+        self.grade_id = as_text(grade_id, "grade_id")
+        checked = as_scalar(points, "points", positive=True)
+        self.points = points if type(points) in (int, float) else checked  # (an int stays an int in reports)
+        self.answer = as_text(answer, "answer")
+        self.forbid = _author_paths(forbid, "forbid")
         self.expects = expects
         self.namespace = sys._getframe(1).f_globals if namespace is None else namespace
-        self.time_limit = time_limit
+        self.time_limit = as_scalar(time_limit, "time_limit", positive=True)
         self._parts: list[tuple[float, str, Callable]] = []
         self.result: QuestionResult | None = None
 
     def forbid_also(self, paths: Iterable[str]) -> None:
         """Add forbidden paths (in a hidden-tests region: the instructor's full list)."""
-        self.forbid.extend(paths)
+        self.forbid.extend(_author_paths(paths, "paths"))
 
     def part(self, points: float, title: str):
         """Decorator registering a check ``f(answer)`` or ``f(answer, rng)`` worth ``points``; returns ``f``.
 
         A check with a second parameter receives a ``numpy.random.Generator`` for its random
         inputs: fixed in the student's notebook, drawn afresh for each official grading run.
+        ``points >= 0``; all parts together may not exceed the question's points.
         """
+        points = as_scalar(points, "points", nonnegative=True)
+        title = as_text(title, "title")
+        total = sum(p for p, _, _ in self._parts) + points
+        if total > self.points + 1e-9:
+            raise ValueError(f"points: the parts of {self.grade_id!r} add up to {total:g}, more than the question's "
+                             f"points={self.points:g}")
 
         def register(check: Callable) -> Callable:
             self._parts.append((points, title, check))
@@ -1041,7 +1212,8 @@ class Question:
         for index, (points, title, check) in enumerate(self._parts):
             part = PartResult(title, points)
             r.parts.append(part)
-            t0 = time.perf_counter()
+            clock = getattr(backend, "clock", time.perf_counter)  # the grader's: the sandbox's CPU time
+            t0 = clock()
             calls_before = getattr(answer, "count", 0)
             try:
                 if _takes_rng(check):
@@ -1076,9 +1248,10 @@ class Question:
                     r.status = "check error"
                     part.message = f"the check itself failed ({type(exc).__name__}: {exc}); tell your instructor"
             else:
-                elapsed = time.perf_counter() - t0
+                elapsed = clock() - t0
                 if elapsed > self.time_limit:
-                    part.message = f"too slow: {elapsed:.1f} s, the limit is {self.time_limit:g} s"
+                    unit = backend.clock_unit() if hasattr(backend, "clock_unit") else ""
+                    part.message = f"too slow: {elapsed:.1f} s{unit}, the limit is {self.time_limit:g} s"
                 else:
                     part.passed = True
                     part.earned = points

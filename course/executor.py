@@ -12,12 +12,14 @@ carries an ``id`` that its reply repeats. Requests (``op``):
 
 - ``run`` ``{source}``: run a cell -> ``{status: "ok" | "error", error}``;
 - ``lookup`` ``{name}``: -> ``{state: "missing" | "function" | "value" | "unreadable", type, value}``;
-- ``call`` ``{name, args, kwargs, forbid}``: call the student's function with decoded data (a
+- ``call`` ``{name, args, kwargs}``: call the student's function with decoded data (a
   function of the check's crosses as a stub whose calls send ``{callback, args, kwargs}`` back and
   wait for ``{result}`` or ``{error}``) ->
-  ``{outcome: "return", value, mutated}`` (``mutated``: the array arguments it changed in place),
-  ``"not implemented"`` (``where``), ``"raised"`` (``error``), ``"unsendable"`` (``error``), or
-  ``"tripwire"`` (``path``: a forbidden implementation it called).
+  ``{outcome: "return", value, mutated}`` (``mutated``: the names of the arguments it changed in
+  place), ``"not implemented"`` (``where``), ``"raised"`` (``error``) or ``"unsendable"``
+  (``error``); every reply to a call carries ``reached``, the package's, numpy's and scipy's
+  functions the call ran (:mod:`course.callwatch`). The executor is never told which of them are
+  forbidden: the grader judges that.
 
 The student's stdout and stderr go to a bounded log file inside the sandbox; the protocol
 uses its own file descriptors, which child processes do not inherit.
@@ -124,6 +126,9 @@ class Executor:
         config.InteractiveShell.xmode = "Plain"
         self.shell = InteractiveShell.instance(config=config)
         self.shell.register_magic_function(lambda line="", cell=None: None, "line_cell", "matplotlib")
+        from .callwatch import graded_call, reached
+
+        self._graded_call, self._reached = graded_call, reached  # bound before any student code runs
 
     def run(self, msg: dict) -> dict:
         result = self.shell.run_cell(str(msg["source"]), store_history=False)
@@ -147,37 +152,30 @@ class Executor:
             return {"state": "unreadable", "type": kind, "error": str(exc)}
 
     def call(self, msg: dict) -> dict:
-        import numpy as np
-
-        from .checks import _innermost_function, _Tripwire, exception_names
+        from .checks import _innermost_function, argument_copies, changed_arguments, exception_names
         from .wire import WireError, decode, encode
 
         func = self.shell.user_ns.get(str(msg["name"]))
         if not callable(func):
             return {"outcome": "raised", "error": f"TypeError: {msg['name']} is not a function"}
         args, kwargs = decode(msg["args"], callback=self._callback(msg["id"])), decode(msg["kwargs"])
-        before = {i: a.copy() for i, a in enumerate(args) if isinstance(a, np.ndarray)}
-        tripwire = _Tripwire(list(msg.get("forbid", [])))
+        before = argument_copies(args, kwargs)
         try:
-            with tripwire:
-                out = func(*args, **kwargs)
+            out = self._graded_call(func, args, kwargs)
         except NotImplementedError as exc:
-            return {"outcome": "not implemented", "where": _innermost_function(exc)}
+            return {"outcome": "not implemented", "where": _innermost_function(exc), "reached": self._reached()}
         except BaseException as exc:  # noqa: BLE001 - SystemExit and KeyboardInterrupt are the student's too
-            if tripwire.hit:
-                return {"outcome": "tripwire", "path": tripwire.hit}
-            return {"outcome": "raised", "error": _text(exc), "types": list(exception_names(exc))[:20]}
-        if tripwire.hit:
-            return {"outcome": "tripwire", "path": tripwire.hit}
-        mutated = {}
-        for i, old in before.items():
-            new = args[i]
-            if new.shape != old.shape or not np.array_equal(new, old, equal_nan=True):
-                mutated[str(i)] = encode(new)
+            return {"outcome": "raised", "error": _text(exc), "types": list(exception_names(exc))[:20],
+                    "reached": self._reached()}
+        reached = self._reached()
         try:
-            return {"outcome": "return", "value": encode(out), "mutated": mutated}
+            mutated = changed_arguments(func, before, (args, kwargs))
+        except Exception:  # noqa: BLE001 - an argument the student's code broke
+            mutated = ["an argument"]
+        try:
+            return {"outcome": "return", "value": encode(out), "mutated": mutated, "reached": reached}
         except (WireError, RecursionError) as exc:
-            return {"outcome": "unsendable", "error": f"a value the grader cannot read ({exc})"}
+            return {"outcome": "unsendable", "error": f"a value the grader cannot read ({exc})", "reached": reached}
 
 
     def _callback(self, token: str):
@@ -237,6 +235,9 @@ def main(argv: list[str]) -> int:
     os.dup2(log.fileno(), 2)
     sys.stdout = sys.stderr = BoundedLog(log, max_log)
     sys.modules.setdefault("jedi", None)  # completion is not needed: IPython starts 0.3 s sooner
+    from .callwatch import install
+
+    install()  # before any student code: the record of what a graded call reaches (course.callwatch)
     _prepare_matplotlib()
     executor = Executor(rfd, wfd)
     handlers = {"run": executor.run, "lookup": executor.lookup, "call": executor.call}

@@ -20,6 +20,13 @@ Every submission is graded by its own trusted worker process (:mod:`course.worke
    (:mod:`course.provenance`) and draw hidden inputs from this run's secret seed (``--seed``
    to reproduce a run; it is recorded in ``grades.json``).
 
+Each sandbox also has a cgroup of its own (:mod:`course.cgroups`: one core, its memory limit for all
+its processes, 64 processes), and "too slow" is judged on its CPU time, so a classmate's load does
+not change a grade; where no cgroup can be made, the grader warns and every result says so. A
+student's second notebook of one exercise in one folder is not graded (the graded one's notes say
+so); hidden folders and files are listed as not graded. ``--out`` is checked before anything is
+graded, and one holding an earlier run's grades needs ``--force``.
+
 Where the sandbox cannot run (no bubblewrap, not Linux), the grader refuses to grade unless
 ``--no-sandbox`` is given; then every result file says the grades are not official.
 
@@ -58,10 +65,10 @@ from pathlib import Path
 
 import nbformat
 
-from . import sandbox
+from . import cgroups, sandbox
 from .authoring import BEGIN_SOLUTION, ROOT, exercise_cell, nbgrader_meta
 from .remote import DEFAULT_MAX_REPLY
-from .results import MergeConflict, merge_results, remove_stale, table, write_results
+from .results import MergeConflict, merge_results, remove_stale, safe_name, safe_record, table, write_results
 
 __all__ = ["Submission", "Settings", "SolutionsError", "find_submissions", "read_submission", "find_solutions",
            "load_sources", "merge", "grade_many", "shard", "ProgressBar", "table", "main"]
@@ -99,18 +106,50 @@ def _refusal(st: os.stat_result) -> str:
     return ""
 
 
+#: Folders that hold copies, never submissions: skipped without a word.
+TOOL_FOLDERS = (".ipynb_checkpoints", "__pycache__", ".git")
+#: Notebooks found but not graded (hidden folders and files), with the reason; filled by find_submissions.
+_skipped: list[tuple[Path, str]] = []
+
+
+def is_notebook_name(name: str) -> bool:
+    """A file name that is a notebook's, whatever its case (``05.ipynb``, ``05.IPYNB``)."""
+    return name.lower().endswith(".ipynb")
+
+
 def _notebooks(folder: Path) -> tuple[list[Path], list[Path]]:
-    """Notebook entries of ``folder`` (not following links) and its visible subfolders."""
+    """Notebook entries of ``folder`` (not following links) and its visible subfolders.
+
+    Hidden entries (a leading dot) are not graded; those that hold or are notebooks are listed
+    in :func:`skipped`, so that nothing handed in vanishes without a word.
+    """
     notebooks, folders = [], []
     with os.scandir(folder) as entries:
         for e in sorted(entries, key=lambda e: e.name):
+            if e.name in TOOL_FOLDERS:
+                continue
+            is_dir = e.is_dir(follow_symlinks=False)
             if e.name.startswith("."):
-                continue  # .ipynb_checkpoints and the like
-            if e.is_dir(follow_symlinks=False):
+                if (is_dir and _any_notebook(Path(e.path))) or (not is_dir and is_notebook_name(e.name)):
+                    _skipped.append((Path(e.path), "its name starts with a dot (hidden): rename it to grade it"))
+                continue
+            if is_dir:
                 folders.append(Path(e.path))
-            elif e.name.endswith(".ipynb"):
+            elif is_notebook_name(e.name):
                 notebooks.append(Path(e.path))
     return notebooks, folders
+
+
+def _any_notebook(folder: Path) -> bool:
+    try:
+        return any(is_notebook_name(p.name) for p in folder.rglob("*"))
+    except OSError:
+        return False
+
+
+def skipped() -> list[tuple[Path, str]]:
+    """The notebooks the last :func:`find_submissions` found but does not grade, with the reason."""
+    return list(_skipped)
 
 
 def _all_notebooks(folder: Path) -> list[Path]:
@@ -125,7 +164,7 @@ def _submission(student: str, path: Path) -> Submission:
         reason = _refusal(os.lstat(path))
     except OSError as exc:
         reason = f"it cannot be read ({exc.strerror})"
-    return Submission(_printable(student), path, reason)
+    return Submission(safe_name(_printable(student)), path, reason)
 
 
 def find_submissions(paths: Iterable[str | Path]) -> list[Submission]:
@@ -142,6 +181,7 @@ def find_submissions(paths: Iterable[str | Path]) -> list[Submission]:
 ('alice', '01-x.ipynb', False), ('alice', '02-x.ipynb', True)]
     """
     out = []
+    _skipped.clear()
     for p in map(Path, paths):
         try:
             st = os.lstat(p)
@@ -319,6 +359,8 @@ class Settings:
     seed: int = 0
     accepted: dict = field(default_factory=dict)  # student -> grade ids whose flag the instructor accepted
     mpl_cache: str | None = None
+    cgroups: bool = True  # each sandbox in a cgroup of its own (course.cgroups), where one can be made
+    wall_slack: float = 2.0  # a call may wait this many times its CPU time limit on the wall clock
 
 
 def _ipython_source(source: str) -> str:
@@ -352,7 +394,8 @@ def job_cells(nb, source) -> list[dict]:
         cells.append({"index": i, "role": role, "label": gid or f"cell {i} (added by you)", "grade_id": gid,
                       "points": float(meta.get("points", 0)), "source": c.source,
                       "python": None if role == "check" else _ipython_source(c.source)})
-    return cells
+    # The setup cell (the imports every check needs) runs first, wherever the student moved it.
+    return sorted(cells, key=lambda cell: cell["role"] != "setup")
 
 
 def _result(sub: Submission, settings: Settings, *, exercise=None, questions=(), notes=(), max_total=0.0) -> dict:
@@ -397,7 +440,8 @@ def prepare(sub: Submission, sources: dict, settings: Settings) -> tuple[dict | 
            "max_total": sum(q["max_points"] for q in questions), "notes": notes, "cells": job_cells(nb, source),
            "cell_timeout": settings.cell_timeout, "total_timeout": settings.total_timeout, "seed": settings.seed,
            "sandboxed": settings.sandboxed, "limits": settings.limits.__dict__, "max_reply": settings.max_reply,
-           "max_log": settings.max_output, "mpl_cache": settings.mpl_cache,
+           "max_log": settings.max_output, "mpl_cache": settings.mpl_cache, "cgroup": settings.cgroups,
+           "wall_slack": settings.wall_slack,
            "accepted": sorted(settings.accepted.get(sub.student, ()))}
     return job, None
 
@@ -443,12 +487,34 @@ def grade_one(sub: Submission, sources: dict, settings: Settings, uid: int | Non
         if result_file.exists():
             res = json.loads(result_file.read_text(encoding="utf-8"))
             if "error" not in res:
-                return res
-            reason = f"grader error: {res['error']}"
+                return cap_feedback(safe_record(res))
+            reason = f"grader error: {safe_record(res['error'])}"
         else:
             tail = (err or b"").decode("utf-8", "replace").strip().splitlines()[-3:]
             reason = "grader error: the worker stopped without a result" + (f" ({' | '.join(tail)})" if tail else "")
     return _zero(sub, settings, sources, job["exercise"], "grader error", reason, [reason])
+
+
+#: The most feedback text kept for one submission, all questions together (characters).
+MAX_SUBMISSION_FEEDBACK = 100_000
+
+
+def cap_feedback(res: dict, limit: int = MAX_SUBMISSION_FEEDBACK) -> dict:
+    """``res`` with its questions' feedback cut so that together they hold at most ``limit`` characters.
+
+    >>> res = {"questions": [{"feedback": "x" * 80}, {"feedback": "y" * 80}], "notes": []}
+    >>> [len(q["feedback"]) for q in cap_feedback(res, limit=100)["questions"]]
+    [80, 20]
+    """
+    left = limit
+    for q in res.get("questions", []):
+        text = str(q.get("feedback", ""))
+        if len(text) > left:
+            q["feedback"] = text[:left]
+            res.setdefault("notes", []).append(f"feedback of {q.get('grade_id', '?')} cut: the submission's feedback "
+                                               f"is limited to {limit} characters")
+        left = max(0, left - len(q["feedback"]))
+    return res
 
 
 class ProgressBar:
@@ -515,11 +581,59 @@ def shard(subs: list[Submission], k: int, n: int) -> list[Submission]:
     return [s for s in subs if slot(s.student) == k - 1]
 
 
+def _exercise_of(sub: Submission, sources: dict) -> str | None:
+    """The exercise a submission is (``None`` when it cannot be read or told), without grading it."""
+    if sub.refused:
+        return None
+    try:
+        nb = nbformat.reads(read_submission(sub.path).decode("utf-8-sig"), as_version=4)
+    except Exception:  # noqa: BLE001 - unreadable: graded (as unreadable) on its own
+        return None
+    return identify(nb, sub.path.name, sources)
+
+
+def one_per_exercise(subs: list[Submission], sources: dict) -> tuple[list[Submission], dict[Path, str]]:
+    """The submissions to grade, one notebook per student, exercise and folder, and a note for each one
+    kept over others: the notebook named like the exercise, else the newest, is graded; the rest are not."""
+    groups: dict[tuple[str, str, Path], list[Submission]] = {}
+    keep: list[Submission] = []
+    for sub in subs:
+        ex = _exercise_of(sub, sources)
+        if ex is None:
+            keep.append(sub)
+        else:
+            groups.setdefault((sub.student, ex, sub.path.parent), []).append(sub)  # one folder's notebooks
+    notes: dict[Path, str] = {}
+    for (_, ex, _), group in groups.items():
+        def rank(sub: Submission, ex=ex) -> tuple:
+            try:
+                mtime = os.lstat(sub.path).st_mtime
+            except OSError:
+                mtime = 0.0
+            return (sub.path.stem != ex, -mtime, str(sub.path))
+
+        group.sort(key=rank)
+        keep.append(group[0])
+        if len(group) > 1:
+            others = ", ".join(safe_name(_printable(str(s.path))) for s in group[1:])
+            notes[group[0].path] = (f"{len(group)} notebooks of exercise {ex} were handed in; this one was graded, "
+                                    f"not {others}")
+    order = {id(s): k for k, s in enumerate(subs)}
+    return sorted(keep, key=lambda s: order[id(s)]), notes
+
+
 def grade_many(subs: list[Submission], *, sources_dir: Path, out: Path, jobs: int = 1,
                settings: Settings | None = None, progress: ProgressBar | None = None) -> list[dict]:
-    """Grade every submission (``jobs`` at a time); write the result files after each one."""
+    """Grade every submission (``jobs`` at a time); write the result files after each one.
+
+    A student's second notebook of the same exercise is not graded (:func:`one_per_exercise`);
+    the graded one's notes say so.
+    """
     settings = settings or Settings()
     sources = load_sources(sources_dir)
+    subs, duplicates = one_per_exercise(subs, sources)
+    if progress is not None:
+        progress.total = max(len(subs), 1)
     remove_stale(out)
     results: list[dict] = []
     lock = threading.Lock()
@@ -545,8 +659,10 @@ def grade_many(subs: list[Submission], *, sources_dir: Path, out: Path, jobs: in
                 except Exception as exc:  # noqa: BLE001 - one bad submission never stops the batch
                     why = f"grader error: {type(exc).__name__}: {exc}"
                     res = _zero(sub, settings, sources, None, "grader error", why, [why])
+                if sub.path in duplicates:
+                    res.setdefault("notes", []).append(duplicates[sub.path])
                 with lock:
-                    results.append(res)
+                    results.append(safe_record(res))
                     write_results(results, out, changed={res["student"]})
                 if progress is not None:
                     progress.update(f"{sub.student} {sub.path.name}")
@@ -574,6 +690,49 @@ def _memory(text: str) -> int:
     return int(value)
 
 
+def _positive_int(text: str) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a whole number of at least 1, got {text!r}") from None
+    if value < 1:
+        raise argparse.ArgumentTypeError(f"expected a whole number of at least 1, got {text!r}")
+    return value
+
+
+def _positive_seconds(text: str) -> float:
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a number of seconds, got {text!r}") from None
+    if not 0 < value < 1e6:
+        raise argparse.ArgumentTypeError(f"expected a number of seconds above 0, got {text!r}")
+    return value
+
+
+def check_destination(out: Path, *, force: bool = False) -> str:
+    """Why the results cannot go to ``out`` ("" when they can): checked before anything is graded.
+
+    ``out`` must be a folder (made if missing) that this user can write; one that holds an
+    earlier run's grades is refused unless ``force``, so an earlier run is never lost by accident.
+    """
+    out = Path(out)
+    if out.exists() and not out.is_dir():
+        return f"--out {out} is a file, not a folder"
+    earlier = [name for name in ("grades.csv", "grades.json") if (out / name).exists()]
+    if earlier and not force:
+        return (f"--out {out} holds an earlier run's results ({', '.join(earlier)}); pass --force to replace them, "
+                "or choose another folder")
+    existing = next((p for p in [out, *out.absolute().parents] if p.exists()), Path("/"))
+    if not existing.is_dir():
+        return f"--out {out} lies under {existing}, which is a file"
+    try:  # a probe that leaves nothing behind: nothing is created before grading starts
+        os.rmdir(tempfile.mkdtemp(prefix=".course-grade-probe-", dir=existing))
+    except OSError as exc:
+        return f"--out {out} cannot be written ({exc.strerror or exc})"
+    return ""
+
+
 def _shard(text: str) -> tuple[int, int]:
     try:
         k, n = (int(x) for x in text.split("/"))
@@ -599,11 +758,18 @@ def _merge_main(argv: list[str]) -> int:
                                 description="Combine the result folders of several shards (--shard K/N) into one.")
     p.add_argument("folders", nargs="+", type=Path, help="result folders (each with a grades.json)")
     p.add_argument("--out", type=Path, default=Path("grades"), help="folder for the combined results")
+    p.add_argument("--force", action="store_true", help="replace the results already in --out")
     args = p.parse_args(argv)
     try:
         results = merge_results(args.folders)
     except MergeConflict as exc:
         print(f"error: {exc}", file=sys.stderr)
+        return 2
+    if any(Path(f).resolve() == args.out.resolve() for f in args.folders):
+        print(f"error: --out {args.out} is one of the folders merged; choose a new folder", file=sys.stderr)
+        return 2
+    if (why := check_destination(args.out, force=args.force)):
+        print(f"error: {why}. Nothing was written.", file=sys.stderr)
         return 2
     remove_stale(args.out)
     write_results(results, args.out)
@@ -624,12 +790,14 @@ def main(argv: list[str] | None = None) -> int:
                     "`python -m course.grade merge DIR... --out OUT` combines shards.")
     p.add_argument("paths", nargs="+", help="submitted notebooks, a student's folder, or a folder of student folders")
     p.add_argument("--out", type=Path, default=Path("grades"), help="folder for the results (default: grades/)")
-    p.add_argument("--jobs", "-j", type=int, default=1, help="submissions graded in parallel")
+    p.add_argument("--jobs", "-j", type=_positive_int, default=1, help="submissions graded in parallel (at least 1)")
+    p.add_argument("--force", action="store_true", help="replace the results of an earlier run in --out")
     p.add_argument("--solutions", type=Path, default=None,
                    help="the instructor's notebooks (default: $COURSE_SOLUTIONS, else solutions/ of the checkout)")
-    p.add_argument("--cell-timeout", type=float, default=DEFAULT_CELL_TIMEOUT, help="seconds per cell")
-    p.add_argument("--total-timeout", type=float, default=DEFAULT_TOTAL_TIMEOUT, help="seconds per submission")
-    p.add_argument("--max-output", type=int, default=DEFAULT_MAX_OUTPUT,
+    p.add_argument("--cell-timeout", type=_positive_seconds, default=DEFAULT_CELL_TIMEOUT, help="seconds per cell")
+    p.add_argument("--total-timeout", type=_positive_seconds, default=DEFAULT_TOTAL_TIMEOUT,
+                   help="seconds per submission")
+    p.add_argument("--max-output", type=_positive_int, default=DEFAULT_MAX_OUTPUT,
                    help="characters of a submission's output kept (in the sandbox's log)")
     p.add_argument("--memory", type=_memory, default=sandbox.Limits.memory,
                    help="address space of each sandboxed process (default 3G)")
@@ -637,6 +805,8 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--shard", type=_shard, default=None, metavar="K/N", help="grade only slice K of N of the students")
     p.add_argument("--accept-flagged", action="append", default=[], metavar="STUDENT:GRADE_ID",
                    help="grade a flagged answer normally, after review (repeatable)")
+    p.add_argument("--no-cgroup", action="store_true",
+                   help="no cgroup per sandbox: limits per process only, 'too slow' on the wall clock (results say so)")
     p.add_argument("--no-sandbox", action="store_true",
                    help="run student code without the sandbox (results are marked as not official)")
     p.add_argument("--progress", action=argparse.BooleanOptionalAction, default=None,
@@ -656,6 +826,8 @@ def main(argv: list[str] | None = None) -> int:
         subs = find_submissions(args.paths)
     except FileNotFoundError as exc:
         p.error(str(exc))
+    for path, why in skipped():
+        print(f"warning: not graded: {safe_name(_printable(str(path)))}: {why}", file=sys.stderr)
     if args.shard:
         subs = shard(subs, *args.shard)
     if not subs and not args.shard:
@@ -665,6 +837,9 @@ def main(argv: list[str] | None = None) -> int:
         print(f"error: the sandbox cannot run here: {why}.\nNo grade was written. Grades computed without the "
               "sandbox are not official; to compute them anyway (marked as such), pass --no-sandbox.", file=sys.stderr)
         return 2
+    if (why := check_destination(args.out, force=args.force)):
+        print(f"error: {why}. Nothing was graded.", file=sys.stderr)
+        return 2
     if not sandboxed:
         print("warning: --no-sandbox: student code runs unconfined; every result is marked NOT SANDBOXED.",
               file=sys.stderr)
@@ -672,7 +847,11 @@ def main(argv: list[str] | None = None) -> int:
                         limits=sandbox.Limits(memory=args.memory,
                                               cpu_seconds=int(args.total_timeout) + 30),
                         sandboxed=sandboxed, seed=secrets.randbits(63) if args.seed is None else args.seed,
-                        accepted=accepted, mpl_cache=font_cache() if sandboxed else None)
+                        accepted=accepted, mpl_cache=font_cache() if sandboxed else None,
+                        wall_slack=max(2.0, 2.0 * args.jobs / (os.cpu_count() or 1)), cgroups=not args.no_cgroup)
+    if not args.no_cgroup and (why := cgroups.problem()) is not None:
+        print(f"warning: no cgroup can be made here ({why}): a sandbox's CPU share and total memory are not "
+              "enforced and 'too slow' is judged on the wall clock; every result says so.", file=sys.stderr)
     show = args.progress if args.progress is not None else (sys.stderr.isatty() and len(subs) > 1)
     bar = ProgressBar(len(subs), enabled=show)
     try:

@@ -11,6 +11,14 @@ The solvers apply them without forming the matrices: :func:`pinv_solve` is ``A+ 
 eigen-decomposition of the symmetric ``2 x 2`` matrix ``J J^T``, :func:`sym2_eig`), which
 runs on Python floats for one matrix and on arrays for a stack; otherwise numpy's SVD.
 
+Scale: the public functions work at any magnitude a float has. A matrix (or vector) whose
+largest entry is outside :data:`SAFE_RANGE` is first divided by a power of two near that
+entry (exact, ``numpy.ldexp``), and the result scaled back; inside the range nothing is
+done but one ``max``. (Unscaled, the Jacobi sweeps square entries: past about 1e154 the
+squares overflow, below about 1e-160 they underflow, and the singular values came out 0.)
+A result too large for a float (the pseudo-inverse of a matrix of ``1e-310``) is a
+ValueError naming the argument.
+
 >>> import numpy as np
 >>> A = np.array([[3.0, 0.0], [0.0, 2.0], [0.0, 0.0]])
 >>> U, s, Vt = svd(A)
@@ -27,9 +35,12 @@ import math
 
 import numpy as np
 
-from ._validate import as_finite, as_scalar
+from ._validate import as_finite, as_int, as_scalar, check_finite_result
 
-__all__ = ["svd", "pinv", "pinv_solve", "null_space_projector", "null_space_step", "sym2_eig"]
+__all__ = ["svd", "pinv", "pinv_solve", "null_space_projector", "null_space_step", "sym2_eig", "SAFE_RANGE"]
+
+#: Largest magnitudes that need no scaling: squares and short sums of products of such entries are normal floats.
+SAFE_RANGE = (1e-100, 1e100)
 
 
 def _as_matrix(A, name: str = "A", *, batch: bool = False) -> np.ndarray:
@@ -38,6 +49,51 @@ def _as_matrix(A, name: str = "A", *, batch: bool = False) -> np.ndarray:
         want = "(m, n)" + (" or a stack (..., m, n)" if batch else "")
         raise ValueError(f"{name} must be a matrix of shape {want}, got shape {A.shape}")
     return A
+
+
+def _as_rows(b, name: str, A, A_name: str, what: str) -> np.ndarray:
+    """``b`` as a finite float array with one entry per row (``what="row"``) or column of each matrix of ``A``."""
+    b = as_finite(b, name)
+    want = A.shape[:-2] + (A.shape[-1] if what == "column" else A.shape[-2],)
+    if b.shape != want:
+        raise ValueError(f"{name} must have shape {want} (one entry per {what} of {A_name}, of shape {A.shape}), "
+                         f"got shape {b.shape}")
+    return b
+
+
+def _unit_scaled(X, axes: int):
+    """``(X / 2**e, e)``: ``2**e`` near the largest magnitude of each matrix (``axes=2``) or vector (``axes=1``)
+    of the stack ``X`` where that is outside :data:`SAFE_RANGE` (and not 0); ``e = 0`` elsewhere.
+
+    Exact (a power of two). In the common case the cost is one ``max``; ``e`` is an int for one
+    matrix (vector), an int array of the stack's shape otherwise.
+
+    >>> X, e = _unit_scaled(np.array([[3e200, 0.0], [0.0, 1e200]]), 2)
+    >>> X.round(3).tolist(), e
+    ([[0.98, 0.0], [0.0, 0.327]], 666)
+    """
+    lo, hi = SAFE_RANGE
+    if X.ndim == axes:
+        big = float(np.max(np.abs(X), initial=0.0))
+        if big == 0.0 or lo <= big <= hi:
+            return X, 0
+        e = math.frexp(big)[1]
+        return np.ldexp(X, -e), e
+    big = np.max(np.abs(X), axis=tuple(range(-axes, 0)), initial=0.0)
+    e = np.where((big > 0.0) & ((big < lo) | (big > hi)), np.frexp(big)[1], 0)
+    if not e.any():
+        return X, 0
+    return np.ldexp(X, -e.reshape(e.shape + (1,) * axes)), e
+
+
+def _times_power_of_two(x, e, axes: int, what: str):
+    """``x * 2**e`` (``e`` from :func:`_unit_scaled`, per matrix or vector of the stack), checked finite."""
+    with np.errstate(over="ignore"):  # an overflow is the error below
+        if np.ndim(e):
+            x = np.ldexp(x, e.reshape(e.shape + (1,) * axes))
+        elif e:
+            x = np.ldexp(x, e)
+    return check_finite_result(x, what)
 
 
 # ---------------------------------------------------------------------------------------------
@@ -240,12 +296,17 @@ def svd(A, *, tol: float = 1e-15, max_sweeps: int = 60):
     tol = as_scalar(tol, "tol", positive=True)
     if tol >= 1.0:
         raise ValueError(f"tol must be < 1 (a cosine between columns), got {tol}")
-    if isinstance(max_sweeps, bool) or not isinstance(max_sweeps, (int, np.integer)) or max_sweeps < 1:
-        raise ValueError(f"max_sweeps must be an integer >= 1, got {max_sweeps!r}")
+    max_sweeps = as_int(max_sweeps, "max_sweeps", minimum=1)
+    A, e = _unit_scaled(A, 2)  # the sweeps square entries: keep them near 1 (exactly, by a power of two)
+    U, s, Vt = _jacobi_svd(A.T if A.shape[0] < A.shape[1] else A, tol, max_sweeps)
+    s = _times_power_of_two(s, e, 1, "svd(A)")  # (entries near 1.8e308 can have a larger singular value)
+    # wide: A^T = U' S V'^T, so A = V' S U'^T
+    return (Vt.T, s, U.T) if A.shape[0] < A.shape[1] else (U, s, Vt)
+
+
+def _jacobi_svd(A, tol, max_sweeps):
+    """The one-sided Jacobi sweeps of :func:`svd` on a checked tall ``(m, n)`` matrix, ``m >= n``."""
     m, n = A.shape
-    if m < n:  # wide: A^T = U' S V'^T, so A = V' S U'^T
-        U, s, Vt = svd(A.T, tol=tol, max_sweeps=max_sweeps)
-        return Vt.T, s, U.T
     W = A.copy()  # columns become U * s
     V = np.eye(n)
     # a column this small is zero at the precision of A: it counts as orthogonal to every other
@@ -330,9 +391,11 @@ def pinv(A, rcond: float = 1e-3) -> np.ndarray:
     rcond = as_scalar(rcond, "rcond", nonnegative=True)
     if A.size == 0:
         return np.zeros(A.shape[:-2] + (A.shape[-1], A.shape[-2]))
+    A, e = _unit_scaled(A, 2)  # (2**-e A)+ = 2**e A+
     U, s, Vt = np.linalg.svd(A, full_matrices=False)
     s_inv = _kept_inverse(s, s[..., :1], rcond)
-    return np.swapaxes(Vt, -1, -2) @ (s_inv[..., :, None] * np.swapaxes(U, -1, -2))
+    P = np.swapaxes(Vt, -1, -2) @ (s_inv[..., :, None] * np.swapaxes(U, -1, -2))
+    return _times_power_of_two(P, -e, 2, "pinv(A)")
 
 
 def pinv_solve(A, b, rcond: float = 1e-3) -> np.ndarray:
@@ -364,11 +427,12 @@ def pinv_solve(A, b, rcond: float = 1e-3) -> np.ndarray:
     True
     """
     A = _as_matrix(A, batch=True)
-    b = as_finite(b, "b", shape=A.shape[:-1])
+    b = _as_rows(b, "b", A, "A", "row")
     rcond = as_scalar(rcond, "rcond", nonnegative=True)
     if A.size == 0:
         return np.zeros(A.shape[:-2] + (A.shape[-1],))
-    return _pinv_apply(A, b, rcond)[0]
+    (A, e), (b, f) = _unit_scaled(A, 2), _unit_scaled(b, 1)  # A+ b = 2**(f - e) (2**-e A)+ (2**-f b)
+    return _times_power_of_two(_pinv_apply(A, b, rcond)[0], f - e, 1, "pinv_solve(A, b)")
 
 
 def null_space_projector(J, J_pinv=None, *, rcond: float = 1e-3) -> np.ndarray:
@@ -399,13 +463,16 @@ def null_space_projector(J, J_pinv=None, *, rcond: float = 1e-3) -> np.ndarray:
     """
     J = _as_matrix(J, "J", batch=True)
     if J_pinv is None:
+        J, _ = _unit_scaled(J, 2)  # J+ J does not change when J is scaled
         J_pinv = pinv(J, rcond)
     else:
         J_pinv = as_finite(J_pinv, "J_pinv")
         want = J.shape[:-2] + (J.shape[-1], J.shape[-2])
         if J_pinv.shape != want:
             raise ValueError(f"J_pinv must have shape {want} (the shape of J transposed), got {J_pinv.shape}")
-    return J_pinv @ J - np.eye(J.shape[-1])
+    with np.errstate(over="ignore", invalid="ignore"):  # an overflow is the error
+        P = J_pinv @ J - np.eye(J.shape[-1])
+    return check_finite_result(P, "J_pinv @ J")
 
 
 def null_space_step(J, C, rcond: float = 1e-3) -> np.ndarray:
@@ -427,6 +494,7 @@ def null_space_step(J, C, rcond: float = 1e-3) -> np.ndarray:
     array([-5.,  5.])
     """
     J = _as_matrix(J, "J", batch=True)
-    C = as_finite(C, "C", shape=J.shape[:-2] + (J.shape[-1],))
+    C = _as_rows(C, "C", J, "J", "column")
     rcond = as_scalar(rcond, "rcond", nonnegative=True)
-    return _null_space_apply(J, C, rcond)
+    (J, _), (C, f) = _unit_scaled(J, 2), _unit_scaled(C, 1)  # linear in C, unchanged by a scale of J
+    return _times_power_of_two(_null_space_apply(J, C, rcond), f, 1, "null_space_step(J, C)")

@@ -34,13 +34,17 @@ import html
 import numpy as np
 
 from . import display
+from ._validate import as_camera, as_finite, as_flag, as_q, check_magnitude
 from .chain import Chain
 from .controllers import PickController
 from .picking import Node, chain_scene, unproject
 from .views import OrbitView, PlaneView
 from .widgets import _CanvasApp, canvas_size
 
-__all__ = ["PickingPlayground", "PICK_STYLES"]
+__all__ = ["PickingPlayground", "PICK_STYLES", "MAX_PIXEL"]
+
+#: Largest magnitude of a click's window coordinates, in pixels (far beyond any canvas).
+MAX_PIXEL = 1e6
 
 #: The playgrounds' styles plus those of a pick.
 PICK_STYLES = {
@@ -91,9 +95,11 @@ class PickingPlayground(_CanvasApp):
 
     def __init__(self, scene_or_chain, *, camera=None, q=None, radius=None, region=(5.0, 5.0), show_boxes=True,
                  show_select=False, figsize=(5.0, 5.0), dpi=100, interactive=None, title=None):
+        if camera is not None:
+            as_camera(camera)  # checked; the view keeps the caller's matrices
         if isinstance(scene_or_chain, Chain):
             chain = scene_or_chain
-            q = np.zeros(chain.n) if q is None else q
+            q = np.zeros(chain.n) if q is None else as_q(q, chain.n, batch=False)
             scene = chain_scene(chain, q, 0.06 * chain.reach if radius is None else radius)
             dim = chain.dim
         elif isinstance(scene_or_chain, Node):
@@ -108,7 +114,7 @@ class PickingPlayground(_CanvasApp):
         lo, hi = scene.bounds
         center, half = (lo + hi) / 2, (hi - lo) / 2
         self.scene, self.dim = scene, dim
-        self.show_boxes, self.show_select = bool(show_boxes), bool(show_select)
+        self.show_boxes, self.show_select = as_flag(show_boxes, "show_boxes"), as_flag(show_select, "show_select")
         if dim == 2:
             self.view = PlaneView(center[:2], 1.15 * float(np.max(half[:2])), size=canvas_size(figsize, dpi))
             orbit = None
@@ -125,6 +131,7 @@ class PickingPlayground(_CanvasApp):
     # -- the Python API ---------------------------------------------------------------------------------
     def click(self, x, y):
         """What a click at window pixel ``(x, y)`` does (y from the BOTTOM, as OpenGL); returns the Click."""
+        x, y = (float(check_magnitude(as_finite(v, k, shape=()), k, MAX_PIXEL)) for v, k in ((x, "x"), (y, "y")))
         return self.controller.click_px(x, y)
 
     @property

@@ -3,6 +3,13 @@
 Every function draws on an axes it is given and returns the artists it made; none calls
 ``plt.show()``. 2D chains draw on ordinary axes, 3D chains on ``projection="3d"`` axes.
 
+Arguments are checked before anything is drawn: axes that are not matplotlib axes, a chain
+that is not a :class:`course.Chain`, colours matplotlib does not know, alphas outside
+``[0, 1]``, negative or non-finite sizes and tolerances, counts that are not integers in
+their range (``samples`` at most :data:`MAX_SAMPLES`), an empty ``Q`` are a ValueError or
+TypeError naming the argument. Line widths and marker sizes are at most :data:`MAX_STYLE`
+(points, points squared); ``interval`` at most :data:`MAX_INTERVAL` milliseconds.
+
 >>> import matplotlib
 >>> matplotlib.use("Agg")
 >>> import matplotlib.pyplot as plt
@@ -18,9 +25,12 @@ from __future__ import annotations
 
 import numpy as np
 from matplotlib import animation as mpl_animation
+from matplotlib.axes import Axes
+from matplotlib.colors import is_color_like
 from matplotlib.patches import Arc, Ellipse
 
-from ._validate import as_finite, as_q
+from ._validate import _short, as_camera, as_finite, as_flag, as_int, as_q, as_scalar, as_text, check_finite_result
+from .chain import MAX_MAGNITUDE, _as_chain
 from .geometry import box_corners, capsule_frame
 
 __all__ = [
@@ -47,6 +57,43 @@ TARGET_COLOR = "#d62728"
 LIMIT_COLOR = "#2ca02c"
 ON_LIMIT_COLOR = "#d62728"
 
+#: Largest line width (points) or marker size (points squared) accepted.
+MAX_STYLE = 1e6
+#: Most random poses :func:`draw_workspace` draws.
+MAX_SAMPLES = 10**6
+#: Longest frame interval of :func:`animate`, in milliseconds (the largest GUI timer interval).
+MAX_INTERVAL = 2**31 - 1
+
+
+def _axes(ax, name: str = "ax", *, dim: int = 2, what: str = "in 3D"):
+    """``ax`` if it is matplotlib axes (``projection="3d"`` ones for ``dim=3``, to draw ``what``); else a TypeError
+    (ValueError) naming ``name``."""
+    if not isinstance(ax, Axes):
+        raise TypeError(f"{name} must be matplotlib axes (fig, ax = plt.subplots()), got {_short(ax)}")
+    if dim == 3 and not hasattr(ax, "set_zlim"):
+        raise ValueError(f"{name} must be 3D axes (fig.add_subplot(projection='3d')) to draw {what}")
+    return ax
+
+
+def _color(value, name: str):
+    """``value`` if matplotlib knows it as a colour; a ValueError naming ``name``."""
+    try:
+        known = is_color_like(value)
+    except (OverflowError, TypeError, ValueError):  # (r, g, b) with an integer too large for a float
+        known = False
+    if not known:
+        raise ValueError(f"{name} must be a matplotlib colour ('red', '#1f5fa8', (r, g, b)), got {_short(value)}")
+    return value
+
+
+def _alpha(value, name: str = "alpha") -> float:
+    return as_scalar(value, name, nonnegative=True, maximum=1.0)
+
+
+def _size(value, name: str) -> float:
+    """A line width or marker size: ``0 <= value <= MAX_STYLE``."""
+    return as_scalar(value, name, nonnegative=True, maximum=MAX_STYLE)
+
 
 def setup_axes(ax, chain, *, margin: float = 0.15, grid: bool = True):
     """Square axes around the chain's reach, labelled in world units.
@@ -58,7 +105,11 @@ def setup_axes(ax, chain, *, margin: float = 0.15, grid: bool = True):
     [-2.3, 2.3]
     >>> plt.close(fig)
     """
-    r = chain.reach * (1.0 + margin)
+    chain = _as_chain(chain)
+    ax = _axes(ax, dim=chain.dim)
+    r = float(check_finite_result(chain.reach * (1.0 + as_scalar(margin, "margin", nonnegative=True)),
+                                  f"setup_axes(margin={margin})"))
+    grid = as_flag(grid, "grid")
     cx, cy = chain.base[0, chain.dim], chain.base[1, chain.dim]
     ax.set_xlim(cx - r, cx + r)
     ax.set_ylim(cy - r, cy + r)
@@ -98,7 +149,12 @@ def draw_chain(
     color, alpha, linewidth, joint_size, label
         Styling; pass ``alpha=0.3`` for a "ghost" pose.
     """
+    chain = _as_chain(chain)
+    ax = _axes(ax, dim=chain.dim)
     q = as_q(q, chain.n, batch=False)
+    color, alpha, label = _color(color, "color"), _alpha(alpha), as_text(label, "label", optional=True)
+    linewidth, joint_size = _size(linewidth, "linewidth"), _size(joint_size, "joint_size")
+    show_end, zorder = as_flag(show_end, "show_end"), as_scalar(zorder, "zorder")
     P = chain.joint_positions(q)
     coords = [P[:, k] for k in range(chain.dim)]
     (links,) = ax.plot(*coords, "-", color=color, lw=linewidth, alpha=alpha, label=label,
@@ -124,6 +180,8 @@ def draw_target(ax, target, *, color: str = TARGET_COLOR, size: float = 160.0, l
     t = as_finite(target, "target", shape=(None,))
     if t.size not in (2, 3):
         raise ValueError(f"target must have 2 or 3 coordinates, got {t.size}")
+    ax = _axes(ax, dim=t.size, what="a target of 3 coordinates")
+    color, size, label = _color(color, "color"), _size(size, "size"), as_text(label, "label", optional=True)
     return ax.scatter(*[[v] for v in t], marker="X", s=size, color=color, zorder=5, label=label)
 
 
@@ -132,10 +190,14 @@ def draw_limits(ax, chain, q, *, radius: float | None = None, tol: float = 1e-9)
 
     Returns the list of arc patches (one per limited joint).
     """
+    chain = _as_chain(chain)
     if chain.dim != 2:
         raise ValueError("draw_limits draws arcs for 2D chains only")
+    ax = _axes(ax)
     q = as_q(q, chain.n, batch=False)
-    radius = radius if radius is not None else 0.25 * float(np.min(chain.lengths[chain.lengths > 0], initial=1.0))
+    tol = as_scalar(tol, "tol", nonnegative=True)
+    radius = 0.25 * float(np.min(chain.lengths[chain.lengths > 0], initial=1.0)) if radius is None else \
+        as_scalar(radius, "radius", positive=True, maximum=MAX_MAGNITUDE)
     arcs = []
     for i, (lo, hi) in enumerate(chain.limits):
         if chain.joints[i].is_revolute and np.isfinite(lo) and np.isfinite(hi):
@@ -148,9 +210,14 @@ def draw_limits(ax, chain, q, *, radius: float | None = None, tol: float = 1e-9)
 def draw_workspace(ax, chain, *, samples: int = 4000, seed: int = 0, color: str = "#999999", **kwargs):
     """Scatter the end points of random poses within the limits: the reachable workspace.
 
-    Unlimited joints are sampled in [-pi, pi) (revolute) or [-1, 1] (prismatic).
+    Unlimited joints are sampled in [-pi, pi) (revolute) or [-1, 1] (prismatic). ``samples``
+    is 1 to :data:`MAX_SAMPLES`; ``seed`` an integer >= 0.
     """
-    rng = np.random.default_rng(seed)
+    chain = _as_chain(chain)
+    ax = _axes(ax, dim=chain.dim)
+    samples = as_int(samples, "samples", minimum=1, maximum=MAX_SAMPLES)
+    rng = np.random.default_rng(as_int(seed, "seed"))
+    color = _color(color, "color")
     lo = np.where(np.isfinite(chain.limits[:, 0]), chain.limits[:, 0], np.where(chain.revolute, -np.pi, -1.0))
     hi = np.where(np.isfinite(chain.limits[:, 1]), chain.limits[:, 1], np.where(chain.revolute, np.pi, 1.0))
     Q = rng.uniform(lo, hi, size=(samples, chain.n))
@@ -165,8 +232,11 @@ def draw_manipulability(ax, chain, q, *, scale: float = 0.3, color: str = "#9467
 
     A thin ellipse means the arm can hardly move in one direction: J is ill-conditioned.
     """
+    chain = _as_chain(chain)
     if chain.dim != 2:
         raise ValueError("draw_manipulability is for 2D chains")
+    ax, color = _axes(ax), _color(color, "color")
+    q, scale = as_q(q, chain.n, batch=False), _size(scale, "scale")
     ell = Ellipse((0.0, 0.0), 0.0, 0.0, fill=False, color=color, lw=1.5, zorder=4)
     ax.add_patch(ell)
     return update_manipulability(ell, chain, q, scale=scale)
@@ -175,16 +245,20 @@ def draw_manipulability(ax, chain, q, *, scale: float = 0.3, color: str = "#9467
 def plot_convergence(ax, results, *, labels=None, tol: float | None = None, log: bool = True):
     """Error per iteration for one IKResult (or a list of them), from their history.
 
-    ``results`` may also be plain sequences of errors. Returns the line artists.
+    ``results`` may also be plain sequences of errors (finite, >= 0). ``labels``: one string
+    per result. Returns the line artists.
     """
+    ax, log = _axes(ax), as_flag(log, "log")
+    tol = None if tol is None else as_scalar(tol, "tol", positive=True)
     if not isinstance(results, (list, tuple)) or (results and np.isscalar(results[0])):
         results = [results]
+    curves = [_errors(r, f"results[{k}]") for k, r in enumerate(results)]
+    if labels is not None and (isinstance(labels, str) or not isinstance(labels, (list, tuple)) or
+                               len(labels) != len(results) or not all(isinstance(a, str) for a in labels)):
+        raise ValueError(f"labels must be a list of {len(results)} strings (one per curve of results), "
+                         f"got {_short(labels)}")
     lines = []
-    for k, r in enumerate(results):
-        if hasattr(r, "history"):
-            errors = [h.error for h in r.history] if r.history else [r.error]
-        else:
-            errors = list(np.asarray(r, dtype=float))
+    for k, (r, errors) in enumerate(zip(results, curves, strict=True)):
         label = labels[k] if labels is not None else getattr(r, "method", None)
         (line,) = ax.plot(np.arange(len(errors)), errors, "-", lw=1.8, label=label)
         lines.append(line)
@@ -200,19 +274,38 @@ def plot_convergence(ax, results, *, labels=None, tol: float | None = None, log:
     return lines
 
 
+def _errors(r, name: str):
+    """The errors per iteration of an IKResult (its history) or of a sequence of errors (finite, >= 0)."""
+    if hasattr(r, "history"):
+        return [h.error for h in r.history] if r.history else [r.error]
+    errors = as_finite(r, name, shape=(None,))
+    if np.any(errors < 0):
+        raise ValueError(f"{name} must be errors |E| >= 0, got {_short(errors.tolist())}")
+    return errors
+
+
 def animate(chain, Q, *, targets=None, interval: int = 40, trail: bool = True, ax=None, title=None):
     """A matplotlib animation of the chain through the poses ``Q`` (B, n), optionally with targets.
 
-    Display it inline with ``HTML(anim.to_jshtml())``.
+    Display it inline with ``HTML(anim.to_jshtml())``. ``interval`` is the time between frames,
+    milliseconds, ``0 < interval <= MAX_INTERVAL``.
     """
     import matplotlib.pyplot as plt
 
-    Q = as_q(Q, chain.n)
-    if Q.ndim != 2:
-        raise ValueError(f"Q must have shape (frames, {chain.n}), got {Q.shape}")
+    chain = _as_chain(chain)
+    Q = as_q(Q, chain.n, "Q")
+    if Q.ndim != 2 or Q.shape[0] == 0:
+        raise ValueError(f"Q must have shape (frames, {chain.n}) with at least one frame, got {Q.shape}")
+    interval = as_scalar(interval, "interval", positive=True, maximum=MAX_INTERVAL)
+    trail, title = as_flag(trail, "trail"), as_text(title, "title", optional=True)
+    if targets is not None:
+        T = as_finite(targets, "targets", shape=(None, chain.dim))
+        if T.shape[0] != Q.shape[0]:
+            raise ValueError(f"targets must have one row per frame of Q ({Q.shape[0]}), got {T.shape[0]}")
     if ax is None:
         fig = plt.figure(figsize=(5, 5))
         ax = fig.add_subplot(projection="3d" if chain.dim == 3 else None)
+    ax = _axes(ax, dim=chain.dim)
     fig = ax.figure
     setup_axes(ax, chain)
     if title:
@@ -223,7 +316,6 @@ def animate(chain, Q, *, targets=None, interval: int = 40, trail: bool = True, a
     (path,) = ax.plot(*[ends[:1, k] for k in range(chain.dim)], "-", color="#ff7f0e", lw=1)
     tgt = None
     if targets is not None:
-        T = as_finite(targets, "targets", shape=(Q.shape[0], chain.dim))
         (tgt,) = ax.plot(*[T[:1, k] for k in range(chain.dim)], "X", color=TARGET_COLOR, ms=10)
 
     def update(k):
@@ -266,6 +358,8 @@ def draw_frames(ax, frames, *, scale: float = 0.25, alpha: float = 1.0) -> list:
     if F.ndim != 3 or F.shape[1] != F.shape[2] or F.shape[1] not in (3, 4):
         raise ValueError(f"frames must have shape (k, 3, 3) or (k, 4, 4), got {F.shape}")
     d = F.shape[1] - 1
+    ax = _axes(ax, dim=d)
+    scale, alpha = as_scalar(scale, "scale", nonnegative=True, maximum=MAX_MAGNITUDE), _alpha(alpha)
     origins = F[:, :d, d]
     artists = []
     for k, color in enumerate(("#d62728", "#2ca02c", "#1f77b4")[:d]):
@@ -293,7 +387,14 @@ def update_chain(artists, chain, q, *, on_limit=None, joint_color: str = JOINT_C
     [[0.0, 0.0], [0.0, 1.0], [0.0, 2.0]]
     >>> plt.close(fig)
     """
+    chain = _as_chain(chain)
+    if not (isinstance(artists, dict) and hasattr(artists.get("links"), "set_data") and
+            hasattr(artists.get("joints"), "set_offsets")):
+        raise TypeError(f"artists must be the dict draw_chain returned, got {_short(artists)}")
     q = as_q(q, chain.n, batch=False)
+    if on_limit is not None:
+        on_limit = as_finite(on_limit, "on_limit", shape=(chain.n,)) != 0
+    joint_color, limit_color = _color(joint_color, "joint_color"), _color(limit_color, "limit_color")
     P = chain.joint_positions(q)
     links, joints = artists["links"], artists["joints"]
     npts = len(joints.get_offsets())
@@ -307,7 +408,7 @@ def update_chain(artists, chain, q, *, on_limit=None, joint_color: str = JOINT_C
         joints.set_offsets(pts)
     if on_limit is not None:
         flags = np.zeros(npts, dtype=bool)
-        flags[: chain.n] = np.asarray(on_limit, dtype=bool)[: min(chain.n, npts)]
+        flags[: chain.n] = on_limit[: min(chain.n, npts)]
         joints.set_facecolors([limit_color if f else joint_color for f in flags])
         joints.set_edgecolors([limit_color if f else joint_color for f in flags])
     return artists
@@ -322,7 +423,12 @@ def update_target(artist, target):
     [[1.0, 2.0]]
     >>> plt.close(fig)
     """
+    if not (hasattr(artist, "set_data") or hasattr(artist, "set_offsets")):
+        raise TypeError(f"artist must be the marker draw_target made (or a line), got {_short(artist)}")
     t = as_finite(target, "target", shape=(None,))
+    if t.size not in (2, 3) or (t.size == 3 and not hasattr(artist, "set_3d_properties") and
+                                not hasattr(artist, "set_data_3d")):
+        raise ValueError(f"target must have 2 coordinates (3 for a marker on 3D axes), got {t.size}")
     if hasattr(artist, "set_data_3d") and t.size == 3:
         artist.set_data_3d([t[0]], [t[1]], [t[2]])
     elif hasattr(artist, "set_data"):
@@ -346,7 +452,12 @@ def update_limits(arcs, chain, q, *, tol: float = 1e-9) -> list:
     [True, False]
     >>> plt.close(fig)
     """
+    chain = _as_chain(chain)
+    if isinstance(arcs, (str, bytes)) or not isinstance(arcs, (list, tuple)) or \
+            not all(isinstance(a, Arc) for a in arcs):
+        raise TypeError(f"arcs must be the list of arcs draw_limits returned, got {_short(arcs)}")
     q = as_q(q, chain.n, batch=False)
+    tol = as_scalar(tol, "tol", nonnegative=True)
     frames = chain.frames(q)
     k = 0
     for i, (lo, hi) in enumerate(chain.limits):
@@ -368,6 +479,10 @@ def update_limits(arcs, chain, q, *, tol: float = 1e-9) -> list:
 
 def update_manipulability(ellipse, chain, q, *, scale: float = 0.3):
     """Reshape the ellipse of :func:`draw_manipulability` for the pose ``q``; returns it."""
+    chain = _as_chain(chain)
+    if not isinstance(ellipse, Ellipse):
+        raise TypeError(f"ellipse must be the Ellipse draw_manipulability made, got {_short(ellipse)}")
+    scale = _size(scale, "scale")
     p, J = chain.end_point_and_jacobian(as_q(q, chain.n, batch=False))
     U, s, _ = np.linalg.svd(J)
     ellipse.set_center(p)
@@ -391,7 +506,7 @@ def primitive_outline(primitive, *, segments: int = 24) -> list:
     >>> len(primitive_outline(Box([0, 0, 0], [1, 1, 1]))), primitive_outline(Sphere([0, 0, 0], 1))[0].shape
     (12, (25, 3))
     """
-    th = np.linspace(0.0, 2.0 * np.pi, int(segments) + 1)
+    th = np.linspace(0.0, 2.0 * np.pi, as_int(segments, "segments", minimum=3, maximum=10**5) + 1)
     c, s = np.cos(th)[:, None], np.sin(th)[:, None]
     kind = getattr(primitive, "kind", "")
     if kind == "sphere":
@@ -439,12 +554,18 @@ def draw_scene(ax, root, *, camera=None, highlight=(), subtree: bool = True, bou
     list of Line2D
     """
     from .camera import project
+    from .scene import Node
 
-    if highlight and not isinstance(highlight[0], tuple):
-        highlight = (tuple(highlight),)
-    paths = [tuple(h) for h in highlight]
+    ax = _axes(ax, dim=2 if camera is not None else 3, what="the world (with a camera, 2D axes)")
+    if not isinstance(root, Node):
+        raise TypeError(f"root must be a course.picking.Node, got {_short(root)}")
+    paths = _paths(highlight)
+    subtree = as_flag(subtree, "subtree")
+    bounds = None if bounds is None else as_int(bounds, "bounds")
+    color, highlight_color = _color(color, "color"), _color(highlight_color, "highlight_color")
+    linewidth = _size(linewidth, "linewidth")
     if camera is not None:
-        M, P, vp = camera
+        M, P, vp = as_camera(camera)
 
         def place(points):
             return project(points, M, P, vp)[:, :2]
@@ -483,6 +604,16 @@ def draw_scene(ax, root, *, camera=None, highlight=(), subtree: bool = True, bou
     return artists
 
 
+def _paths(highlight) -> list:
+    """``highlight`` (one path of node names, or a sequence of paths) as a list of tuples."""
+    ok = isinstance(highlight, (tuple, list))
+    if ok and highlight and not isinstance(highlight[0], tuple):
+        highlight = (tuple(highlight),)
+    if not ok or not all(isinstance(h, tuple) and all(isinstance(n, str) for n in h) for h in highlight):
+        raise TypeError(f"highlight must be a path (a tuple of node names) or a list of them, got {_short(highlight)}")
+    return [tuple(h) for h in highlight]
+
+
 def plot_step_study(axes, x, jacobians, E, steps, *, xlabel: str, mark: float | None = None) -> dict:
     """Two panels for steps ``L`` computed along a sequence of poses: ``|L|`` and the residual ``|J L - E|``.
 
@@ -515,12 +646,25 @@ def plot_step_study(axes, x, jacobians, E, steps, *, xlabel: str, mark: float | 
     ([5.73, 57.296], [0.0, 0.0])
     >>> plt.close(fig)
     """
-    E = np.asarray(E, dtype=float)
+    if not (isinstance(axes, (list, tuple, np.ndarray)) and len(axes) == 2):
+        raise TypeError(f"axes must be a pair of matplotlib axes, got {_short(axes)}")
+    axes = [_axes(a, "axes") for a in axes]
+    x = as_finite(x, "x", shape=(None,))
+    E = as_finite(E, "E", shape=(None,))
+    jacobians = as_finite(jacobians, "jacobians", shape=(None, None, None))
+    if jacobians.shape[:2] != (x.size, E.size):
+        raise ValueError(f"jacobians must be len(x) = {x.size} matrices of len(E) = {E.size} rows, "
+                         f"got shape {jacobians.shape}")
+    if not isinstance(steps, dict):
+        raise TypeError(f"steps must be a dict name -> steps, got {_short(steps)}")
+    xlabel = as_text(xlabel, "xlabel", optional=True)
+    mark = None if mark is None else as_scalar(mark, "mark")
     out = {}
     for name, Ls in steps.items():
-        Ls = np.asarray(Ls, dtype=float)
+        Ls = as_finite(Ls, f"steps[{name!r}]", shape=(x.size, jacobians.shape[2]))
         sizes = np.degrees(np.linalg.norm(Ls, axis=1))
         residuals = np.array([np.linalg.norm(J @ L - E) for J, L in zip(jacobians, Ls, strict=True)])
+        check_finite_result([sizes, residuals], f"plot_step_study(steps[{name!r}], ...)")
         axes[0].loglog(x, sizes, label=name)
         axes[1].semilogx(x, residuals, label=name)
         out[name] = (sizes, residuals)

@@ -6,11 +6,15 @@ magics), not from objects in the sandbox:
 
 - **forbidden**: code *reachable from the answer* names an implementation the question
   forbids (its ``forbid`` list) or a private name of the package
-  (:func:`course.checks.private_names`). Reachable means: the answer's definition, and
-  everything the names it uses are bound to at module level, followed through helper
-  functions, classes, decorators, default arguments, module-level aliases and assignments
-  (``f = Chain.frames``, ``tools["f"] = ...``, ``partial(helper, Chain.frames)``) and
-  imports (``from course import planar_chain as pc``).
+  (:func:`course.checks.private_names`), through a name that *resolves to the package*.
+  Reachable means: the answer's definition, and everything the names it uses are bound to at
+  module level, followed through helper functions, classes, decorators, default arguments,
+  module-level aliases and assignments (``f = Chain.frames``, ``tools["f"] = ...``,
+  ``partial(helper, Chain.frames)``) and imports (``from course import planar_chain as pc``).
+  A name that only looks like a forbidden one is the student's: ``np.linalg.solve`` where
+  ``course.solve`` is forbidden, an own object's ``.frames``, a variable ``_q``. What a value
+  calls (``chain.frames(q)`` on a chain the check passed) is not known from the source: the
+  run-time record of :mod:`course.callwatch` sees it, by the code that ran.
 - **flagged** (suspicious, for the instructor to review): constructs that build or find
   code at run time, so that no source shows what is called: ``exec``/``eval``/``compile``,
   ``__import__``, ``importlib``, ``getattr``/``setattr`` with a computed name, ``globals()``,
@@ -20,7 +24,9 @@ magics), not from objects in the sandbox:
   the grader's own modules, modules that are not part of the environment (a file written at
   run time), and module-level code that passes a forbidden implementation around as a value.
   Such a construct flags a question when it is reachable from the answer, or anywhere in
-  code that runs at module level (which can rebind anything).
+  code that runs at module level (which can rebind anything). Importing such a module at
+  module level is not a use: ``import traceback`` for debugging flags nothing until code
+  calls it.
 
 Cells of the instructor (locked cells) give bindings but are not judged.
 
@@ -72,7 +78,8 @@ DYNAMIC_MODULES = {
     "gc", "builtins", "__builtin__", "__main__", "socket", "_socket", "multiprocessing", "concurrent", "mmap", "pty",
     "traceback", "faulthandler", "tracemalloc", "ipykernel", "jupyter_client", "IPython.core", "IPython.terminal",
     "IPython.utils", "IPython.lib", "IPython.extensions", "IPython.get_ipython", "course.executor", "course.remote",
-    "course.wire", "course.sandbox", "course.grader", "course.grade", "course.provenance",
+    "course.wire", "course.sandbox", "course.grader", "course.grade", "course.provenance", "course.callwatch",
+    "course.cgroups", "course.worker", "course.results",
 }
 #: Attributes of ``sys``, ``os`` and ``types`` that reach modules, frames, processes or file descriptors.
 DYNAMIC_PATHS = {
@@ -253,7 +260,8 @@ class _Collector(ast.NodeVisitor):
         self.facts.imports.append((path, self.where(node)))
         for dotted in (path, module) if module else (path,):
             if any(dotted == m or dotted.startswith(m + ".") for m in DYNAMIC_MODULES) or dotted in DYNAMIC_PATHS:
-                self.facts.flags.append((f"imports {dotted}", self.where(node)))
+                if not self.module_level:  # at module level the import only binds a name: its uses are judged
+                    self.facts.flags.append((f"imports {dotted}", self.where(node)))
                 return
         top = path.split(".")[0]
         if top and top not in _known_modules():
@@ -465,23 +473,23 @@ class Program:
                 return dotted
             return None
 
+        # Only names that resolve to the package (through the submission's imports) count: an attribute
+        # that merely shares a forbidden name (np.linalg.solve, an own object's .frames, self._matrix) is
+        # the student's. A call of the package's code through a value (chain.frames(q)) is seen at run
+        # time by course.callwatch, which recognises the code itself.
         for facts in reached:
             uses = [((n,), w) for n, w in facts.names] + list(facts.chains)
             for chain, where in uses:
                 for dotted in self._paths(chain):
                     if (hit := verdict(dotted)) is not None:
                         return ForbiddenUse(hit, line=_line(where))
-            for attr, where in facts.attrs:
-                for path in targets:
-                    if attr == path.rsplit(".", 1)[-1] and attr not in self.own:
-                        return ForbiddenUse(path, line=_line(where))
-                if attr in private and attr not in self.own:
-                    return ForbiddenUse(private[attr], line=_line(where))
-            for name, where in facts.names:
-                if name in private and name not in self.own and \
-                        not any(kind == "facts" for kind, _ in self.bindings.get(name, [])):
-                    return ForbiddenUse(private[name], line=_line(where))
+                if len(chain) == 1 and chain[0] in private and self._unbound(chain[0]):
+                    return ForbiddenUse(private[chain[0]], line=_line(where))  # from course.x import *
         return None
+
+    def _unbound(self, name: str) -> bool:
+        """Whether ``name`` is bound by no code of the submission, only by a ``*`` import of the package."""
+        return name not in self.bindings and any(m.split(".")[0] == "course" for m in self.stars)
 
     def _flagged(self, reached: list[_Facts], forbid: list[str]) -> ForbiddenUse | None:
         runs_now = [f for m in self.module for f in [m, *self.reachable_from(m)]]
@@ -497,7 +505,9 @@ class Program:
                         return ForbiddenUse(f"uses {dotted}", reason="flagged", line=_line(where))
             for name, where in facts.names:
                 for dotted in self._paths((name,)):
-                    if dotted in DYNAMIC_PATHS:
+                    imported = not dotted.startswith("builtins.") or name in self.bindings  # not plain zip()
+                    if dotted in DYNAMIC_PATHS or imported and any(dotted == m or dotted.startswith(m + ".")
+                                                                   for m in DYNAMIC_MODULES):
                         return ForbiddenUse(f"uses {dotted}", reason="flagged", line=_line(where))
         for facts in runs_now:
             if facts.trusted:

@@ -19,7 +19,8 @@ line is trivial (:func:`is_trivial`) or the course shows it to students anyway
 package is scanned like everything else. A test module
 that repeats a secret line is left out, and said so; a secret line anywhere else stops the
 build, names the file, and leaves ``DIR`` untouched. The release is built beside ``DIR``
-and renamed into place only once it is clean.
+and renamed into place only once it is clean. A ``DIR`` that cannot be written (under a
+file, on a read-only file system) is refused at once, before any scan.
 
 >>> [is_trivial(s) for s in ("return T", "else:", "rng = np.random.default_rng(3)", "for j in range(q.size):")]
 [True, True, True, True]
@@ -30,16 +31,15 @@ False
 from __future__ import annotations
 
 import json
-import os
 import re
 import shutil
-import tempfile
 from dataclasses import dataclass, field
 from pathlib import Path
 
 import nbformat
 
 from . import authoring
+from ._files import CannotWrite, publish_folder, stage_beside
 
 __all__ = ["COURSE_COMMAND", "TEST_COMMAND", "ReleaseError", "Release", "Leak", "is_trivial", "secret_lines",
            "public_lines", "find_leaks", "student_tests", "build_release", "main"]
@@ -321,12 +321,14 @@ def build_release(dest, root=ROOT, *, log=print) -> Release:
     """Build the student release into ``dest`` (new or empty); ``ReleaseError`` if anything would leak."""
     root = Path(root)
     dest = _check_destination(Path(dest), root)
-    public = public_lines(root)
-    secrets = secret_lines(root / "solutions", public)
-    tests, left_out = student_tests(root, secrets)
-    dest.parent.mkdir(parents=True, exist_ok=True)
-    stage = Path(tempfile.mkdtemp(prefix=f".{dest.name}-", dir=dest.parent))
     try:
+        stage = stage_beside(dest)  # first, so that an unwritable DIR is said before the scans
+    except CannotWrite as exc:
+        raise ReleaseError(f"dest: {dest} cannot be written: {exc}; nothing was written") from None
+    try:
+        public = public_lines(root)
+        secrets = secret_lines(root / "solutions", public)
+        tests, left_out = student_tests(root, secrets)
         shutil.copytree(root / "course", stage / "course", ignore=IGNORE)
         shutil.copytree(root / "notebooks", stage / "notebooks", ignore=IGNORE)
         outcome = authoring.generate(root / "solutions", stage / "exercises")
@@ -345,10 +347,7 @@ def build_release(dest, root=ROOT, *, log=print) -> Release:
         if leaks:
             raise ReleaseError(f"the release would hold {len(leaks)} answer line(s); nothing was written:\n"
                                + "\n".join(map(str, leaks[:50])))
-        os.chmod(stage, 0o755)  # mkdtemp made it private
-        if dest.exists():
-            dest.rmdir()
-        stage.rename(dest)
+        publish_folder(stage, dest)  # dest is missing or empty (checked above)
     except BaseException:
         shutil.rmtree(stage, ignore_errors=True)
         raise
@@ -372,5 +371,8 @@ def main(argv: list[str]) -> int:
         build_release(args.dir)
     except ReleaseError as exc:
         print(f"error: {exc}", file=sys.stderr)
+        return 1
+    except OSError as exc:  # the file system failed while writing (a disk full, a folder removed meanwhile)
+        print(f"error: DIR {args.dir}: {exc}; nothing was written", file=sys.stderr)
         return 1
     return 0

@@ -29,6 +29,8 @@ from pathlib import Path
 import numpy as np
 
 from . import wire
+from .callwatch import forbidden_code, verdict
+from .cgroups import Cgroup, CgroupError
 from .checks import (
     AnswerMissing,
     ForbiddenUse,
@@ -38,6 +40,7 @@ from .checks import (
     StudentCallFailed,
     StudentError,
     _call_text,
+    changed_message,
 )
 from .executor import _HEADER, MAX_LOG
 from .sandbox import Limits, launch
@@ -63,9 +66,14 @@ class Channel:
     """One executor process and the framed JSON protocol to it, with deadlines on every byte."""
 
     def __init__(self, *, sandboxed: bool, limits: Limits, uid: int | None, workdir: Path,
-                 mpl_cache: Path | None = None, max_reply: int = DEFAULT_MAX_REPLY, max_log: int = MAX_LOG):
+                 mpl_cache: Path | None = None, max_reply: int = DEFAULT_MAX_REPLY, max_log: int = MAX_LOG,
+                 cgroup: bool = False):
         self.sandboxed, self.limits, self.uid, self.max_log = sandboxed, limits, uid, max_log
         self.workdir, self.mpl_cache, self.max_reply = Path(workdir), mpl_cache, max_reply
+        self.want_cgroup = cgroup
+        self.cgroup: Cgroup | None = None
+        self.cgroup_problem = "" if cgroup else "not asked for"
+        self.usage = {"cpu_seconds": 0.0, "memory_peak": 0, "oom_kills": 0}  # of the group, when it is removed
         self.proc = None
         self._r = self._w = None
         self._buffer = b""
@@ -80,9 +88,16 @@ class Channel:
         argv = [os.path.realpath(sys.executable), "-s", "-m", "course.executor", str(req_r), str(rep_w), log,
                 str(self.max_log)]
         self._stderr = open(self.workdir / "executor.stderr", "wb")  # noqa: SIM115 - closed in close()
+        if self.want_cgroup:
+            try:
+                self.cgroup = Cgroup.create(memory=self.limits.memory, processes=self.limits.processes,
+                                            cpus=self.limits.cpus)
+            except CgroupError as exc:
+                self.cgroup_problem = str(exc)
         try:
             self.proc = launch(argv, sandboxed=self.sandboxed, limits=self.limits, uid=self.uid,
-                               pass_fds=(req_r, rep_w), stderr=self._stderr, cwd=scratch, mpl_cache=self.mpl_cache)
+                               pass_fds=(req_r, rep_w), stderr=self._stderr, cwd=scratch, mpl_cache=self.mpl_cache,
+                               cgroup=self.cgroup)
         finally:
             os.close(req_r)
             os.close(rep_w)
@@ -101,9 +116,16 @@ class Channel:
             return ""
         return lines[-1].strip() if lines else ""
 
-    def request(self, op: str, timeout: float, *, on_callback=None, **fields) -> dict:
+    def cpu_seconds(self) -> float | None:
+        """CPU time the sandbox has used so far (every process in it), or ``None`` without a cgroup."""
+        return self.cgroup.cpu_seconds() if self.cgroup is not None else None
+
+    def request(self, op: str, timeout: float, *, on_callback=None, cpu_limit: float | None = None,
+                **fields) -> dict:
         """Send a request and return its reply; :class:`ChannelError` when there is none in time.
 
+        ``timeout`` is wall-clock seconds; ``cpu_limit``, where the sandbox has a cgroup, the CPU
+        seconds the sandbox may spend on it (``ChannelError("timeout", "cpu")`` past them).
         While a call runs, the student's code may call a function of the check's: the
         executor then sends ``{callback, args, kwargs}``, which ``on_callback`` answers.
         """
@@ -112,12 +134,15 @@ class Channel:
         token = secrets.token_hex(16)
         payload = json.dumps({"op": op, "id": token, **fields}, allow_nan=False).encode()
         deadline = time.monotonic() + max(timeout, 0.05)
+        budget = None
+        if cpu_limit is not None and self.cgroup is not None:
+            budget = self.cgroup.cpu_seconds() + cpu_limit
         self._send(_HEADER.pack(len(payload)) + payload, deadline)
-        reply = self._receive(deadline)
+        reply = self._receive(deadline, budget)
         while on_callback is not None and reply.get("id") == token and "callback" in reply:
             answer = json.dumps({"id": token, **on_callback(reply)}, allow_nan=False).encode()
             self._send(_HEADER.pack(len(answer)) + answer, deadline)
-            reply = self._receive(deadline)
+            reply = self._receive(deadline, budget)
         if reply.get("id") != token:
             raise ChannelError("tampered", "a reply that does not answer the request")
         return reply
@@ -139,7 +164,7 @@ class Channel:
                 raise ChannelError("dead", str(exc)) from exc
             view = view[n:]
 
-    def _receive(self, deadline: float) -> dict:
+    def _receive(self, deadline: float, cpu_budget: float | None = None) -> dict:
         while True:
             if len(self._buffer) >= _HEADER.size:
                 (size,) = _HEADER.unpack(self._buffer[: _HEADER.size])
@@ -159,7 +184,9 @@ class Channel:
             left = deadline - time.monotonic()
             if left <= 0:
                 raise ChannelError("timeout")
-            ready, _, _ = select.select([self._r], [], [], left)
+            if cpu_budget is not None and self.cgroup.cpu_seconds() > cpu_budget:
+                raise ChannelError("timeout", "cpu")
+            ready, _, _ = select.select([self._r], [], [], left if cpu_budget is None else min(left, 0.1))
             if not ready:
                 continue
             try:
@@ -185,6 +212,11 @@ class Channel:
                 pass
             self.proc.wait()
             self.proc = None
+        if self.cgroup is not None:
+            self.usage = {"cpu_seconds": self.cgroup.cpu_seconds(), "memory_peak": self.cgroup.memory_peak() or 0,
+                          "oom_kills": self.cgroup.oom_kills()}
+            self.cgroup.remove()
+            self.cgroup = None
         for fd in (self._r, self._w):
             if fd is not None:
                 try:
@@ -216,6 +248,9 @@ class Session:
     starts: int = 0
     channel: Channel | None = None
     broken: str = ""  # why no executor can be had any more
+    usage: dict = field(default_factory=lambda: {"cpu_seconds": 0.0, "memory_peak": 0, "oom_kills": 0})
+    cgroup_problem: str = ""  # why the sandbox had no cgroup ("" when it had one)
+    last_cpu: float | None = None
 
     def remaining(self) -> float:
         return self.deadline - time.monotonic()
@@ -262,7 +297,20 @@ class Session:
     def _drop(self) -> None:
         if self.channel is not None:
             self.channel.close()
+            self._account(self.channel)
             self.channel = None
+
+    def _account(self, channel: Channel) -> None:
+        self.usage["cpu_seconds"] += channel.usage["cpu_seconds"]
+        self.usage["memory_peak"] = max(self.usage["memory_peak"], channel.usage["memory_peak"])
+        self.usage["oom_kills"] += channel.usage["oom_kills"]
+        if channel.cgroup_problem:
+            self.cgroup_problem = channel.cgroup_problem
+
+    @property
+    def cpu_accounted(self) -> bool:
+        """Whether the executor runs in a cgroup, so that its CPU time can be measured."""
+        return self.channel is not None and self.channel.cgroup is not None
 
     def _failure(self, exc: ChannelError, limit: float) -> dict:
         if exc.kind == "timeout" and exc.detail == "total":
@@ -297,11 +345,22 @@ class Session:
         self.outcomes[index] = outcome
         return outcome
 
-    def request(self, op: str, limit: float, *, on_callback=None, **fields) -> dict:
-        """A lookup or a call; on a failure the executor is dropped (the next use restarts it) and the error raised."""
+    def request(self, op: str, limit: float, *, on_callback=None, cpu_limit: float | None = None,
+                **fields) -> dict:
+        """A lookup or a call; on a failure the executor is dropped (the next use restarts it) and the error raised.
+
+        ``last_cpu`` is then the CPU time the sandbox spent on it (``None`` without a cgroup).
+        """
         self._ensure()
+        self.last_cpu = None
+        channel = self.channel
+        before = channel.cpu_seconds()
         try:
-            return self.channel.request(op, self._limit(limit), on_callback=on_callback, **fields)
+            reply = channel.request(op, self._limit(limit), on_callback=on_callback, cpu_limit=cpu_limit, **fields)
+            after = channel.cpu_seconds()
+            if before is not None and after is not None:
+                self.last_cpu = max(0.0, after - before)
+            return reply
         except ChannelError as exc:
             if exc.kind == "tampered":
                 self.tampered = self.tampered or exc.detail
@@ -327,8 +386,11 @@ class RemoteBackend:
 
     official = True
 
-    def __init__(self, session: Session, judge, seed: int, *, accepted: frozenset = frozenset()):
+    def __init__(self, session: Session, judge, seed: int, *, accepted: frozenset = frozenset(),
+                 wall_slack: float = 2.0):
         self.session, self.judge, self.seed, self.accepted = session, judge, seed, accepted
+        self.wall_slack = wall_slack
+        self.cpu_used = 0.0  # CPU seconds the student's calls have cost so far (measured by the cgroup)
         self.results: dict[str, QuestionResult] = {}
         self.notes: dict[str, list[str]] = {}
         self._trouble: dict[str, tuple[str, str, str]] = {}  # grade id -> (status, message, what) of a hang...
@@ -380,7 +442,7 @@ class RemoteBackend:
 
     def wrap(self, question, obj):
         name, gid = question.answer, question.grade_id
-        forbid = list(question.forbid)
+        forbidden = forbidden_code(question.forbid)  # judged here: the sandbox is never told
         backend = self
 
         def call(*args, **kwargs):
@@ -395,13 +457,18 @@ class RemoteBackend:
             call.count += 1
             if gid in backend._trouble:
                 raise StudentCallFailed(f"was not run: an earlier call {backend._trouble[gid][2]}", text)
+            accounted = backend.session.cpu_accounted
+            wall = question.time_limit * backend.wall_slack + 1.0 if accounted else question.time_limit
             try:
-                reply = backend.session.request("call", question.time_limit, name=name, args=data_args,
-                                                kwargs=data_kwargs, forbid=forbid,
+                reply = backend.session.request("call", wall, name=name, args=data_args, kwargs=data_kwargs,
+                                                cpu_limit=question.time_limit if accounted else None,
                                                 on_callback=lambda msg: _call_back(functions, msg))
             except ChannelError as exc:
-                raise backend._call_failed(question, exc, text) from exc
-            return backend._returned(reply, args, text)
+                raise backend._call_failed(question, exc, text, wall if accounted else None) from exc
+            finally:
+                backend.cpu_used += backend.session.last_cpu or 0.0
+            _judge_reached(reply.get("reached"), forbidden)
+            return backend._returned(reply, text)
 
         call.__name__ = name
         call.count = 0
@@ -410,6 +477,14 @@ class RemoteBackend:
 
     def rng(self, question, index: int) -> np.random.Generator:
         return np.random.default_rng([self.seed, zlib.crc32(question.grade_id.encode()), index])
+
+    def clock(self) -> float:
+        """The clock "too slow" is judged on: the sandbox's CPU time where it has a cgroup (a neighbour's
+        load does not stretch it), else the wall clock."""
+        return self.cpu_used if self.session.cpu_accounted else time.perf_counter()
+
+    def clock_unit(self) -> str:
+        return " of CPU time" if self.session.cpu_accounted else ""
 
     def publish(self, question, result: QuestionResult) -> Points:
         status, why, _ = self._trouble.get(question.grade_id, ("", "", ""))
@@ -421,7 +496,7 @@ class RemoteBackend:
 
     # -- replies --------------------------------------------------------------------------------
 
-    def _call_failed(self, question, exc: ChannelError, text: str) -> Exception:
+    def _call_failed(self, question, exc: ChannelError, text: str, wall: float | None = None) -> Exception:
         """What a call that got no proper reply ends in; a hang, a death or a flood also stops the question's
         further calls (each would cost a restart of the sandbox)."""
         if exc.kind == "tampered":
@@ -431,10 +506,14 @@ class RemoteBackend:
         if exc.kind == "dead" and exc.detail.startswith(("not run", "the sandbox did not start")):
             return StudentCallFailed(f"was not run: {exc.detail.removeprefix('not run: ')}", text)
         if exc.kind == "timeout":
-            why = f"timed out after {question.time_limit:g} s (an infinite loop?) when called as {text}"
-            self._trouble[question.grade_id] = ("timed out", why, "took longer than "
-                                                f"{question.time_limit:g} s")
-            return StudentCallFailed(f"took longer than {question.time_limit:g} s (an infinite loop?)", text)
+            limit = f"{question.time_limit:g} s"
+            if exc.detail == "cpu":
+                limit += " of CPU time"
+            elif wall is not None:
+                limit += f" of CPU time or {wall:g} s of waiting"
+            why = f"timed out after {limit} (an infinite loop?) when called as {text}"
+            self._trouble[question.grade_id] = ("timed out", why, f"took longer than {limit}")
+            return StudentCallFailed(f"took longer than {limit} (an infinite loop?)", text)
         if exc.kind == "too big":
             self._trouble[question.grade_id] = ("failed", "", "returned too much data")
             return StudentCallFailed(f"returned too much data ({exc.detail})", text)
@@ -442,23 +521,21 @@ class RemoteBackend:
         self._trouble[question.grade_id] = ("kernel died", why, "killed the sandbox")
         return StudentCallFailed("killed the sandbox (the kernel died: os._exit, a crash, or memory exhausted)", text)
 
-    def _returned(self, reply: dict, args: tuple, text: str):
+    def _returned(self, reply: dict, text: str):
         outcome = reply.get("outcome")
         if outcome == "return":
             try:
                 value = wire.decode(reply.get("value"))
-                mutated = reply.get("mutated") or {}
-                if not isinstance(mutated, dict):
-                    raise wire.WireError("bad list of changed arguments")
-                for key, data in mutated.items():
-                    _copy_back(args, key, wire.decode(data))
             except wire.WireError as exc:
                 raise ForbiddenUse(TAMPERED, reason="flagged", line=f"malformed data: {exc}") from exc
+            mutated = reply.get("mutated") or []
+            if not isinstance(mutated, list) or not all(isinstance(m, str) for m in mutated):
+                raise ForbiddenUse(TAMPERED, reason="flagged", line="a malformed list of changed arguments")
+            if mutated:  # the check's own arguments are untouched: they never left this process
+                raise StudentCallFailed(changed_message([m[:60] for m in mutated]), text)
             return value
         if outcome == "not implemented":
             raise NotImplementedByStudent(str(reply.get("where", ""))[:100])
-        if outcome == "tripwire":
-            raise ForbiddenUse(str(reply.get("path", "?"))[:200])
         if outcome == "unsendable":
             raise StudentCallFailed(f"returned {str(reply.get('error', ''))[:300]}", text)
         if outcome == "raised":
@@ -489,14 +566,12 @@ def _call_back(functions: list, msg: dict) -> dict:
         return {"error": f"the check's function returned a value that cannot cross: {exc}"}
 
 
-def _copy_back(args: tuple, key: str, value) -> None:
-    """Reflect an in-place change of an array argument, as a call in the notebook would."""
-    if not key.isdigit() or int(key) >= len(args):
-        raise wire.WireError(f"no argument {key!r}")
-    target = args[int(key)]
-    if isinstance(target, np.ndarray) and isinstance(value, np.ndarray) and target.shape == value.shape \
-            and target.flags.writeable:
-        np.copyto(target, value, casting="unsafe")
+def _judge_reached(reached, forbidden: dict[str, str]) -> None:
+    """``ForbiddenUse`` when the call ran a forbidden implementation, or kept the record from being made."""
+    found = verdict(reached, forbidden)
+    if found is not None:
+        path, reason, line = found
+        raise ForbiddenUse(path, reason="flagged" if reason == "tampered" else reason, line=line)
 
 
 class _Answer:

@@ -10,6 +10,10 @@
 - Every run replaces the previous run's feedback: the files the grader wrote are listed in
   ``.grader-files.json`` and the stale ones are removed (and only those).
 - :func:`merge_results` combines the ``grades.json`` of several shards (``--shard K/N``).
+- Every string is made safe before it is written (:func:`safe_text`, :func:`safe_record`): what a
+  student's code says (an exception's message, a printed value) may hold lone surrogates, which
+  no UTF-8 file can store, or terminal escapes; a student's name never holds a line break or a
+  control character, so it cannot forge rows of the console table or of ``grades.csv``.
 """
 
 from __future__ import annotations
@@ -18,12 +22,14 @@ import csv
 import hashlib
 import io
 import json
+import re
 import unicodedata
 from pathlib import Path
 
 from ._files import write_atomic
 
-__all__ = ["feedback_names", "csv_cell", "write_results", "remove_stale", "merge_results", "table", "MergeConflict"]
+__all__ = ["feedback_names", "csv_cell", "safe_text", "safe_name", "safe_record", "write_results", "remove_stale",
+           "merge_results", "table", "MergeConflict"]
 
 MANIFEST = ".grader-files.json"
 UNSANDBOXED = "NOT SANDBOXED: graded with --no-sandbox, so this is not an official grade."
@@ -31,6 +37,51 @@ UNSANDBOXED = "NOT SANDBOXED: graded with --no-sandbox, so this is not an offici
 
 class MergeConflict(ValueError):
     """Two result folders disagree about the same submission."""
+
+
+_CONTROL = re.compile(r"[\x00-\x08\x0b-\x1f\x7f-\x9f]")
+_NAME_CONTROL = re.compile(r"[\x00-\x1f\x7f-\x9f\u2028\u2029]")
+#: The longest feedback text kept for one question (a flood of output is cut, not stored).
+MAX_FEEDBACK = 20_000
+
+
+def _escape(match: re.Match) -> str:
+    return f"\\x{ord(match.group()):02x}"
+
+
+def safe_text(text, *, limit: int | None = None) -> str:
+    """``text`` as a string any UTF-8 file can hold, with control characters (not newlines or tabs) shown
+    escaped, cut to ``limit`` characters.
+
+    >>> safe_text("bad \\ud800 and \\x1b[31mred")
+    'bad ? and \\\\x1b[31mred'
+    """
+    text = str(text).encode("utf-8", "replace").decode("utf-8")
+    text = _CONTROL.sub(_escape, text)
+    if limit is not None and len(text) > limit:
+        text = text[: limit - 40] + f" ... [{len(text) - limit + 40} characters cut]"
+    return text
+
+
+def safe_name(name) -> str:
+    """A student's name on one line: lone surrogates replaced, every control character shown escaped.
+
+    >>> safe_name("eve\\nalice  10/10")
+    'eve\\\\x0aalice  10/10'
+    """
+    return _NAME_CONTROL.sub(_escape, str(name).encode("utf-8", "replace").decode("utf-8"))
+
+
+def safe_record(value, *, limit: int = MAX_FEEDBACK):
+    """A result (dicts, lists, strings, numbers) with every string made safe (:func:`safe_text`), and
+    long strings cut to ``limit``; names are made safe by :func:`safe_name` where they are read."""
+    if isinstance(value, str):
+        return safe_text(value, limit=limit)
+    if isinstance(value, dict):
+        return {safe_text(k, limit=200): safe_record(v, limit=limit) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [safe_record(v, limit=limit) for v in value]
+    return value
 
 
 def _safe(text: str) -> str:
@@ -122,7 +173,7 @@ def write_results(results: list[dict], out: Path, *, changed: set[str] | None = 
     name changed (a new classmate's name now collides with theirs) is rewritten too.
     """
     out.mkdir(parents=True, exist_ok=True)
-    results = sorted(results, key=_key)
+    results = sorted((_safe_result(r) for r in results), key=_key)
     qids = []
     for r in results:
         for q in r["questions"]:
@@ -150,6 +201,12 @@ def write_results(results: list[dict], out: Path, *, changed: set[str] | None = 
     current = {f"{names[s]}.txt" for s in by_student}
     _delete(out, previous - current)
     write_atomic(out / MANIFEST, json.dumps(sorted(current), ensure_ascii=False) + "\n")
+
+
+def _safe_result(r: dict) -> dict:
+    r = safe_record(r)
+    r["student"] = safe_name(r["student"])
+    return r
 
 
 def merge_results(folders: list[Path]) -> list[dict]:
@@ -189,7 +246,7 @@ def table(results: list[dict]) -> str:
     for r in sorted(results, key=lambda r: (r["student"], r["exercise"] or "")):
         bad = sorted({q["status"] for q in r["questions"] if q["status"] != "passed"})
         extra = (["note"] if r["notes"] else []) + ([] if r.get("sandboxed", True) else ["NOT SANDBOXED"])
-        rows.append((r["student"], r["exercise"] or "?", f"{r['total']:g}/{r['max_total']:g}",
+        rows.append((safe_name(r["student"]), safe_name(r["exercise"] or "?"), f"{r['total']:g}/{r['max_total']:g}",
                      ", ".join(bad + extra)))
     widths = [max(len(row[k]) for row in rows) for k in range(4)]
     lines = ["  ".join(cell.ljust(wd) for cell, wd in zip(row, widths, strict=True)).rstrip() for row in rows]

@@ -56,6 +56,7 @@ class Limits:
     file_size: int = 64 * 2**20  # RLIMIT_FSIZE: largest file it may write
     open_files: int = 256  # RLIMIT_NOFILE
     tmp_size: int = 256 * 2**20  # size of its private /tmp
+    cpus: float = 1.0  # cores the whole sandbox may use at once (its cgroup's quota, course.cgroups)
 
 
 def _ancestors(path: Path) -> list[Path]:
@@ -126,8 +127,10 @@ def die_with_parent(parent: int) -> None:
         os._exit(1)
 
 
-def _preexec(limits: Limits, processes: int, parent: int | None = None):
+def _preexec(limits: Limits, processes: int, parent: int | None = None, cgroup=None):
     def apply():
+        if cgroup is not None:  # first: every process the sandbox starts is born inside the group
+            cgroup.join()
         if parent is not None:  # without the sandbox, nothing else kills the executor with its worker
             die_with_parent(parent)
         for which, value in ((resource.RLIMIT_AS, limits.memory), (resource.RLIMIT_CPU, limits.cpu_seconds),
@@ -153,11 +156,12 @@ def executor_env(package_parent: Path, *, sandboxed: bool, home: str) -> dict[st
 
 def launch(argv: list[str], *, sandboxed: bool, limits: Limits, uid: int | None = None, pass_fds=(),
            stdout=subprocess.DEVNULL, stderr=None, cwd: Path | None = None,
-           mpl_cache: Path | None = None) -> subprocess.Popen:
+           mpl_cache: Path | None = None, cgroup=None) -> subprocess.Popen:
     """Start ``argv`` (a Python command) in the sandbox, or as a plain subprocess with ``sandboxed=False``.
 
     ``uid`` is the unprivileged user to run as when the grader is root (see :class:`UidSlot`).
-    The process starts a new session, so its process group can be killed whole.
+    The process starts a new session, so its process group can be killed whole. With a
+    ``cgroup`` (:class:`course.cgroups.Cgroup`) it and all it starts are inside that group.
     """
     if sandboxed:
         root = os.geteuid() == 0
@@ -175,7 +179,8 @@ def launch(argv: list[str], *, sandboxed: bool, limits: Limits, uid: int | None 
         env = executor_env(PACKAGE_DIR.parent, sandboxed=False, home=str(home))
     return subprocess.Popen(command, stdin=subprocess.DEVNULL, stdout=stdout, stderr=stderr,
                             pass_fds=tuple(pass_fds), env=env, cwd=cwd, start_new_session=True,
-                            preexec_fn=_preexec(limits, processes, parent=None if sandboxed else os.getpid()))
+                            preexec_fn=_preexec(limits, processes, parent=None if sandboxed else os.getpid(),
+                                                cgroup=cgroup))
 
 
 @cache

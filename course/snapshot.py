@@ -19,9 +19,13 @@ from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 from matplotlib.patches import Arc, Circle, Ellipse, Polygon
 
+from ._validate import as_finite, as_scalar
 from .display import STYLES
 
-__all__ = ["draw_items", "png_of"]
+__all__ = ["draw_items", "png_of", "MAX_PIXELS"]
+
+#: The largest side of a picture, in pixels (and the largest ``dpi``).
+MAX_PIXELS = 10_000
 
 
 def _pt(px, dpi):
@@ -86,8 +90,15 @@ def draw_items(ax, items, *, styles=None, dpi: float = 100.0) -> None:
 
 
 def png_of(*layers, size, styles=None, dpi: float = 100.0) -> bytes:
-    """PNG bytes of the display lists ``layers`` (drawn in order) on a white canvas of ``size`` pixels."""
-    w, h = (int(v) for v in size)
+    """PNG bytes of the display lists ``layers`` (drawn in order) on a white canvas of ``size`` pixels.
+
+    ``size``: (width, height), whole pixels 1 to :data:`MAX_PIXELS`; ``0 < dpi <= MAX_PIXELS``.
+    """
+    px = as_finite(size, "size", shape=(2,))
+    if np.any(px < 1) or np.any(px > MAX_PIXELS) or np.any(px != np.round(px)):
+        raise ValueError(f"size must be whole pixels (width, height), 1 to {MAX_PIXELS}, got {px.tolist()}")
+    w, h = (int(v) for v in px)
+    dpi = as_scalar(dpi, "dpi", positive=True, maximum=MAX_PIXELS)
     fig = Figure(figsize=(w / dpi, h / dpi), dpi=dpi)
     FigureCanvasAgg(fig)
     ax = fig.add_axes((0.0, 0.0, 1.0, 1.0))

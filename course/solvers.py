@@ -96,8 +96,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ._validate import as_finite, as_q, as_scalar
-from .chain import Chain
+from ._validate import TOO_LARGE, as_finite, as_flag, as_int, as_q, as_scalar
+from .chain import Chain, _as_chain
 from .linalg import (
     _col,
     _combine_rows,
@@ -134,6 +134,7 @@ __all__ = [
     "DEFAULT_MAX_STEP",
     "NOISE_RTOL",
     "MAX_DISTANCE",
+    "MAX_CHAIN_SIZE",
 ]
 
 #: The lecture's clamp: "garder pas < 2 degres", in radians.
@@ -144,6 +145,10 @@ NOISE_RTOL = 1e-12
 
 #: Targets further than this from the base are refused: the solver squares distances.
 MAX_DISTANCE = 1e100
+
+#: Chains larger than this (link lengths, tip and base offsets added up) are refused: the step rules
+#: multiply squared lengths by distances (up to :data:`MAX_DISTANCE`), which must stay finite floats.
+MAX_CHAIN_SIZE = 1e50
 
 
 # ---------------------------------------------------------------------------------------
@@ -815,8 +820,12 @@ class Method:
         if unknown:
             raise TypeError(f"unknown option(s) {unknown} for method {self.name!r}; "
                             f"its options are {list(self.options) or 'none'}")
-        return {k: as_scalar(v, k, positive=self.options[k] == "positive",
-                             nonnegative=self.options[k] == "nonnegative") for k, v in options.items()}
+        checked = {k: as_scalar(v, k, positive=self.options[k] == "positive",
+                                nonnegative=self.options[k] == "nonnegative") for k, v in options.items()}
+        for k, v in checked.items():
+            if v > MAX_DISTANCE:  # (they are squared)
+                raise ValueError(f"{k} must be <= {MAX_DISTANCE:g}, got {v:g}")
+        return checked
 
 
 METHODS = {
@@ -1293,10 +1302,11 @@ def _get_method(method) -> Method:
     raise ValueError(f"method must be one of {sorted(METHODS)}, got {method!r}")
 
 
-def _check_int(value, name, minimum=0):
-    if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < minimum:
-        raise ValueError(f"{name} must be an integer >= {minimum}, got {value!r}")
-    return int(value)
+def _check_chain(chain):
+    """A :class:`Chain` no larger than :data:`MAX_CHAIN_SIZE`."""
+    if _as_chain(chain).size > MAX_CHAIN_SIZE:
+        raise ValueError(f"chain must be at most {MAX_CHAIN_SIZE:g} in size (its link lengths, tip and base offsets "
+                         f"add up to {chain.size:.3g}): the solver multiplies squared lengths by distances")
 
 
 #: loop options shared by solve and solve_many (keyword-only, with these defaults)
@@ -1319,7 +1329,7 @@ def _prepare(chain, method, targets, batch, options, tol, max_iter, max_step, rc
     B = len(targets)
     if not (type(tol) is float and 0.0 < tol < math.inf):  # the common case is checked cheaply
         tol = as_scalar(tol, "tol", positive=True)
-    max_iter = m.max_iter if max_iter is None else _check_int(max_iter, "max_iter")
+    max_iter = m.max_iter if max_iter is None else as_int(max_iter, "max_iter")
     if max_step is None:
         max_step = math.inf
     elif not (type(max_step) is float and 0.0 < max_step < math.inf):
@@ -1327,14 +1337,15 @@ def _prepare(chain, method, targets, batch, options, tol, max_iter, max_step, rc
             raise TypeError(f"max_step must be a number or None, got {max_step!r}")
         try:
             max_step = float(max_step)
+        except OverflowError as exc:
+            raise ValueError(f"max_step must be a finite number or None, got {TOO_LARGE}") from exc
         except (TypeError, ValueError) as exc:
             raise TypeError(f"max_step must be a number or None, got {max_step!r}") from exc
         if np.isnan(max_step) or max_step <= 0:
             raise ValueError(f"max_step must be > 0 (radians, or None for no clamp), got {max_step}")
     if not (type(rcond) is float and 0.0 <= rcond < math.inf):
         rcond = as_scalar(rcond, "rcond", nonnegative=True)
-    if not isinstance(limits, (bool, np.bool_)):
-        raise ValueError(f"limits must be True or False, got {limits!r}")
+    limits = as_flag(limits, "limits")
     n = chain.n
     if q_pref is not None:
         if not m.preference:
@@ -1343,13 +1354,16 @@ def _prepare(chain, method, targets, batch, options, tol, max_iter, max_step, rc
         q_pref = as_q(q_pref, n, "q_pref", batch=batch).reshape(-1, n)
         if batch and q_pref.shape[0] not in (1, B):
             raise ValueError(f"q_pref must have shape ({n},) or ({B}, {n}), got {q_pref.shape}")
+        _check_far(q_pref, "q_pref")
         if weights is None:
             weights = np.ones(n)
         else:
-            weights = np.broadcast_to(as_finite(weights, "weights"), (n,)).copy() if np.ndim(weights) == 0 else \
+            weights = as_finite(weights, "weights")
+            weights = np.broadcast_to(weights, (n,)).copy() if weights.ndim == 0 else \
                 as_finite(weights, "weights", shape=(n,))
             if np.any(weights < 0):
                 raise ValueError(f"weights must be >= 0, got {weights.tolist()}")
+            _check_far(weights, "weights")
     elif weights is not None:
         raise ValueError("weights need q_pref: they weigh the pull toward the preferred pose")
     if link is not None:
@@ -1398,8 +1412,8 @@ def _fraction(value, name):
 
 _LOOP_DEFAULT_VALUES = tuple(LOOP_DEFAULTS.values())
 _LOOP_CHECKS = {
-    "perturbation": lambda v, k: as_scalar(v, k, positive=True), "max_perturbations": _check_int,
-    "patience": lambda v, k: _check_int(v, k, 1), "progress_rtol": _fraction, "max_halvings": _check_int,
+    "perturbation": lambda v, k: as_scalar(v, k, positive=True), "max_perturbations": as_int,
+    "patience": lambda v, k: as_int(v, k, minimum=1), "progress_rtol": _fraction, "max_halvings": as_int,
     "minimum_rtol": lambda v, k: as_scalar(v, k, nonnegative=True),
 }
 
@@ -1502,9 +1516,11 @@ def solve(chain, target, q0, method="pinv", *, tol=1e-6, max_iter=None, max_step
         Non-finite or wrongly shaped ``target``/``q0``, a target further than
         :data:`MAX_DISTANCE` from the base, ``q0`` outside the limits (with
         ``limits=True``), unknown method, ``tol <= 0``, ``max_step <= 0``, bad ``link``,
-        a bad option value.
+        a bad option value (options, ``q_pref`` and ``weights`` at most :data:`MAX_DISTANCE`),
+        a chain larger than :data:`MAX_CHAIN_SIZE` (``chain.size``), ``limits`` or
+        ``record_history`` other than True or False.
     TypeError
-        Complex or non-numeric arrays, an unknown option.
+        Complex or non-numeric arrays, an unknown option, a ``chain`` that is not a Chain.
 
     Examples
     --------
@@ -1519,8 +1535,8 @@ def solve(chain, target, q0, method="pinv", *, tol=1e-6, max_iter=None, max_step
     >>> far.success, far.reason, round(far.error, 4)
     (False, 'out_of_reach', 1.0)
     """
-    if not isinstance(chain, Chain):
-        raise TypeError(f"chain must be a course.Chain, got {type(chain).__name__}")
+    _check_chain(chain)
+    record_history = as_flag(record_history, "record_history")
     target = _vector(target, chain.dim, "target", MAX_DISTANCE)[None]
     q0 = _vector(q0, chain.n, "q0") if type(q0) is np.ndarray else as_q(q0, chain.n, "q0", batch=False)
     m, cfg, problem = _prepare(chain, method, target, False, method_options, tol, max_iter, max_step, rcond, limits,
@@ -1572,6 +1588,9 @@ def solve_many(chain, targets, q0, method="pinv", *, tol=1e-6, max_iter=None, ma
     Returns
     -------
     BatchResult
+        An empty batch of targets, ``(0, d)``, is no error: it gives an empty result, ``q`` of
+        shape ``(0, n)`` and ``success``, ``iterations``, ``error``, ``reason`` of shape ``(0,)``
+        (as for any ``B``; the other arguments are still checked).
 
     Examples
     --------
@@ -1581,8 +1600,7 @@ def solve_many(chain, targets, q0, method="pinv", *, tol=1e-6, max_iter=None, ma
     >>> out.success.tolist(), out.reason.tolist()
     ([True, True, False], ['converged', 'converged', 'out_of_reach'])
     """
-    if not isinstance(chain, Chain):
-        raise TypeError(f"chain must be a course.Chain, got {type(chain).__name__}")
+    _check_chain(chain)
     targets = as_finite(targets, "targets", shape=(None, chain.dim))
     B = targets.shape[0]
     q0 = as_q(q0, chain.n, "q0")

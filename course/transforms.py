@@ -11,6 +11,8 @@ array([1., 1.])
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 from ._validate import as_finite, as_scalar
@@ -34,10 +36,21 @@ __all__ = [
 def wrap_angle(a):
     """Wrap angles (radians) into ``(-pi, pi]``; arrays stay arrays.
 
+    ``a`` must be finite real numbers: None, NaN, inf, complex values and text are an error
+    naming ``a`` (a NaN angle has no wrapped value).
+
     >>> wrap_angle(np.array([np.pi, -np.pi, 3 * np.pi / 2])).round(12)
     array([ 3.14159265,  3.14159265, -1.57079633])
     """
-    w = np.remainder(np.asarray(a, dtype=float) + np.pi, 2.0 * np.pi) - np.pi  # [-pi, pi)
+    if type(a) is float:
+        if not math.isfinite(a):
+            raise ValueError(f"a must be a finite angle, got {a}")
+    elif not (type(a) is np.ndarray and a.dtype == np.float64):
+        a = as_finite(a, "a")  # (float arrays, the solvers' case, are checked after the work: one dot product)
+    w = np.remainder(np.asarray(a) + np.pi, 2.0 * np.pi) - np.pi  # [-pi, pi), NaN where a is NaN or inf
+    flat = w.ravel()
+    if not math.isfinite(flat.dot(flat)):
+        raise ValueError(f"a must be finite angles (no NaN or inf), got {np.asarray(a).tolist()}")
     w = np.where(w == -np.pi, np.pi, w)
     return w if w.ndim else float(w)
 
@@ -142,16 +155,34 @@ def compose(*transforms) -> np.ndarray:
     return out
 
 
+#: how far from orthonormal (entries of ``R^T R - I``) and from ``(0, ..., 0, 1)`` a rigid transform's blocks may be
+RIGID_ATOL = 1e-9
+
+
 def inverse(T) -> np.ndarray:
     """Inverse of a rigid transform (rotation and translation), without a general matrix inverse.
+
+    ``(R, p)^-1 = (R^T, -R^T p)``, which is the inverse only when ``R`` is orthonormal. So
+    ``T`` must be rigid: ``R^T R = I`` and last row ``(0, ..., 0, 1)``, to
+    :data:`RIGID_ATOL`; anything else (a scaling, a shear, a projection) is a ValueError
+    naming ``T`` rather than a wrong answer. Use ``numpy.linalg.inv`` for a general matrix.
 
     >>> T = compose(trans3(1, 2, 3), rot3([1, 1, 0], 0.7))
     >>> np.allclose(inverse(T) @ T, np.eye(4))
     True
+    >>> inverse(np.diag([2.0, 1.0, 1.0]))  # doctest: +ELLIPSIS
+    Traceback (most recent call last):
+    ...
+    ValueError: T must be a rigid transform (orthonormal rotation block, last row (0, 0, 1)); use numpy.linalg.inv...
     """
     T = _as_transform(T)
     d = T.shape[0] - 1
     R, p = T[:d, :d], T[:d, d]
+    bottom = np.eye(d + 1)[d]
+    if not (np.allclose(R.T @ R, np.eye(d), rtol=0.0, atol=RIGID_ATOL)
+            and np.allclose(T[d], bottom, rtol=0.0, atol=RIGID_ATOL)):
+        raise ValueError(f"T must be a rigid transform (orthonormal rotation block, last row "
+                         f"{tuple(int(v) for v in bottom)}); use numpy.linalg.inv for others")
     out = np.eye(d + 1)
     out[:d, :d] = R.T
     out[:d, d] = -R.T @ p
@@ -168,7 +199,7 @@ def apply(T, points) -> np.ndarray:
     T = _as_transform(T)
     d = T.shape[0] - 1
     P = as_finite(points, "points")
-    if P.shape[-1] != d or P.ndim not in (1, 2):
+    if P.ndim not in (1, 2) or P.shape[-1] != d:
         raise ValueError(f"points must have shape ({d},) or (B, {d}) for a {T.shape} transform, got {P.shape}")
     return P @ T[:d, :d].T + T[:d, d]
 

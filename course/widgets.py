@@ -37,12 +37,17 @@ import html
 import numpy as np
 
 from . import display
+from ._validate import _short, as_finite, as_flag, as_int, as_q, as_scalar, as_text, check_magnitude
 from .camera import window_from_top_left
-from .chain import Chain
+from .chain import MAX_MAGNITUDE, Chain
 from .controllers import DEFAULT_MAX_STEP, DragController2D, DragController3D
 from .views import OrbitView, PlaneView
 
-__all__ = ["Playground", "Playground3D", "has_interactive_front_end", "HINT"]
+__all__ = ["Playground", "Playground3D", "has_interactive_front_end", "HINT", "MAX_ITERATIONS"]
+
+#: Most solver iterations a playground runs for one mouse event (``iterations``) or on release
+#: (``settle_iterations``): more would freeze the kernel during a drag.
+MAX_ITERATIONS = 10_000
 
 HINT = ("Static figure: to drag the arm, open this notebook in JupyterLab, Notebook 7 or VS Code with "
         "`pip install -e '.[lab]'` (anywidget) and run this cell again.")
@@ -84,8 +89,9 @@ def canvas_size(figsize, dpi) -> tuple:
     >>> canvas_size((5.0, 4.0), 100)
     (500, 400)
     """
-    size = np.asarray(figsize, dtype=float) * float(dpi)
-    if size.shape != (2,) or not np.all(np.isfinite(size)) or np.any(size < 100) or np.any(size > 4000):
+    with np.errstate(over="ignore"):  # an overflow is refused below
+        size = as_finite(figsize, "figsize", shape=(2,)) * as_scalar(dpi, "dpi", positive=True)
+    if not np.all(np.isfinite(size)) or np.any(size < 100) or np.any(size > 4000):
         raise ValueError(f"figsize * dpi must be a canvas of 100..4000 pixels a side, got figsize={figsize!r}, "
                          f"dpi={dpi!r}")
     return tuple(int(round(v)) for v in size)
@@ -100,8 +106,8 @@ class _CanvasApp:
     """
 
     def _start(self, interactive, title):
-        self.interactive = has_interactive_front_end() if interactive is None else bool(interactive)
-        self.title = None if title is None else str(title)
+        self.interactive = has_interactive_front_end() if interactive is None else as_flag(interactive, "interactive")
+        self.title = as_text(title, "title", optional=True)
         self._background = None
         self._in_pointer_event = False
         self._changed = False
@@ -234,10 +240,12 @@ class _PlaygroundBase(_CanvasApp):
             raise TypeError(f"chain must be a course.Chain, got {type(chain).__name__}")
         if chain.dim != self._dim:
             raise ValueError(f"{type(self).__name__} needs a {self._dim}D chain, got a {chain.dim}D chain")
+        _check_options(chain, method, q0, target, iterations, settle_iterations, limits, q_pref)
         self.chain = chain
-        self.show_singular_values = bool(show_singular_values)
-        self.show_manipulability = bool(show_manipulability)
-        self.show_limits = bool(show_limits)
+        self.show_singular_values = as_flag(show_singular_values, "show_singular_values")
+        self.show_manipulability = as_flag(show_manipulability, "show_manipulability")
+        self.show_limits = as_flag(show_limits, "show_limits")
+        show_workspace = as_flag(show_workspace, "show_workspace")
         self.manipulability_scale = 0.3
         self.view = self._make_view(chain, canvas_size(figsize, dpi))
         self._workspace = display.workspace_points(chain) if show_workspace else None
@@ -428,6 +436,23 @@ class _PlaygroundBase(_CanvasApp):
         self._sliders = []
 
 
+def _check_options(chain, method, q0, target, iterations, settle_iterations, limits, q_pref):
+    """What the controller does not check itself, or checks only when it first uses it."""
+    from .solvers import MAX_DISTANCE, METHODS
+
+    if not isinstance(method, str) or method not in METHODS:
+        raise ValueError(f"method must be one of {sorted(METHODS)}, got {_short(method)}")
+    if iterations is not None:
+        as_int(iterations, "iterations", minimum=1, maximum=MAX_ITERATIONS)
+    as_int(settle_iterations, "settle_iterations", maximum=MAX_ITERATIONS)
+    as_flag(limits, "limits")
+    for name, value, bound in (("q0", q0, MAX_MAGNITUDE), ("q_pref", q_pref, MAX_DISTANCE)):
+        if value is not None:
+            check_magnitude(as_q(value, chain.n, name, batch=False), name, bound)
+    if target is not None:
+        check_magnitude(as_finite(target, "target", shape=(chain.dim,)), "target", MAX_DISTANCE)
+
+
 class Playground(_PlaygroundBase):
     """Drag the target or any link of a 2D chain; every solver of :data:`course.solvers.METHODS`.
 
@@ -442,7 +467,8 @@ class Playground(_PlaygroundBase):
     max_step : float
         Largest joint change per iteration, RADIANS (the slider shows degrees).
     iterations, settle_iterations : int
-        Solver iterations per mouse motion, and on release.
+        Solver iterations per mouse motion (>= 1, None: the method's default), and on release
+        (>= 0); at most :data:`MAX_ITERATIONS`.
     limits : bool
         Enforce the chain's joint limits (arcs drawn; a joint on a limit turns red).
     q_pref, weights

@@ -191,8 +191,21 @@ def decode(data, *, callback=None, _depth: int = 0, _ctx: _Context | None = None
 
     ``callback(index)`` makes the function a callback index stands for; without it, a
     callback is refused (the student's code can send none to the grader).
+
+    >>> decode({"t": "int", "v": "--5"})
+    Traceback (most recent call last):
+    ...
+    course.wire.WireError: malformed data (ValueError: invalid literal for int() with base 10: '--5')
     """
-    ctx = _Context(callback=callback) if _ctx is None else _ctx
+    if _ctx is None:  # the top: whatever a forged message makes the decoding raise is a WireError
+        try:
+            return decode(data, callback=callback, _depth=_depth, _ctx=_Context(callback=callback))
+        except WireError:
+            raise
+        except (ValueError, TypeError, OverflowError, KeyError, IndexError, AttributeError, MemoryError,
+                RecursionError) as exc:
+            raise WireError(f"malformed data ({type(exc).__name__}: {str(exc)[:200]})") from exc
+    ctx = _ctx
     ctx.item(_depth)
     deeper = {"_depth": _depth + 1, "_ctx": ctx}
     if data is None or isinstance(data, bool):

@@ -39,6 +39,10 @@ from .sandbox import Limits
 __all__ = ["grade_job", "python_only", "main"]
 
 
+NO_CGROUP = ("no cgroup: this sandbox's CPU share and total memory were not enforced, and 'too slow' was judged "
+             "on the wall clock")
+
+
 class _OutOfTime(BaseException):
     """The submission's total time ran out inside a check (not an ``Exception``: checks cannot catch it)."""
 
@@ -72,13 +76,17 @@ def grade_job(job: dict) -> dict:
     def open_channel() -> Channel:
         channel = Channel(sandboxed=job["sandboxed"], limits=limits, uid=job.get("uid"), workdir=scratch,
                           mpl_cache=Path(job["mpl_cache"]) if job.get("mpl_cache") else None,
-                          max_reply=int(job["max_reply"]), max_log=int(job["max_log"]))
+                          max_reply=int(job["max_reply"]), max_log=int(job["max_log"]),
+                          cgroup=bool(job.get("cgroup", True)))
         try:
             channel.start(timeout=min(STARTUP_TIMEOUT, max(deadline - time.monotonic(), 1.0)))
         except ChannelError as exc:
             why = channel.startup_error() or exc.kind
             channel.close()
             raise ChannelError("dead", why) from exc
+        except BaseException:
+            channel.close()
+            raise
         if pid_file is not None:
             pid_file.write_text(str(channel.proc.pid))
         return channel
@@ -86,7 +94,7 @@ def grade_job(job: dict) -> dict:
     session = Session(open_channel, cell_timeout=float(job["cell_timeout"]), deadline=deadline)
     ran: list[Cell] = []
     backend = RemoteBackend(session, lambda q: Program(ran).judge(q.answer, q.forbid), int(job["seed"]),
-                            accepted=frozenset(job.get("accepted", ())))
+                            accepted=frozenset(job.get("accepted", ())), wall_slack=float(job.get("wall_slack", 2.0)))
     trusted: dict = {"__name__": "__grader__"}
     setup_error = ""
     pending: list[str] = []  # problems of the cells before a check, told with it
@@ -113,10 +121,20 @@ def grade_job(job: dict) -> dict:
     finally:
         session.close()
         shutil.rmtree(scratch, ignore_errors=True)
+    notes = list(job.get("notes", []))
+    if session.cgroup_problem:
+        why = "--no-cgroup" if session.cgroup_problem == "not asked for" else session.cgroup_problem
+        notes.append(f"{NO_CGROUP} ({why})")
+    if session.usage["oom_kills"]:
+        notes.append(f"the sandbox went over its memory limit of {limits.memory / 2**30:g} GB "
+                     f"({session.usage['oom_kills']} process(es) killed)")
     return {"student": job["student"], "submission": job["submission"], "exercise": job["exercise"],
             "total": sum(q["points"] for q in questions), "max_total": job["max_total"], "questions": questions,
-            "notes": list(job.get("notes", [])), "seconds": round(time.monotonic() - t0, 2),
-            "sandboxed": bool(job["sandboxed"]), "seed": str(job["seed"])}
+            "notes": notes, "seconds": round(time.monotonic() - t0, 2),
+            "sandboxed": bool(job["sandboxed"]), "seed": str(job["seed"]),
+            "resources": {"cgroup": not session.cgroup_problem,
+                          "cpu_seconds": round(session.usage["cpu_seconds"], 3),
+                          "memory_peak": int(session.usage["memory_peak"])}}
 
 
 def _run_trusted(source: str, namespace: dict, name: str) -> str:

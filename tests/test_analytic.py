@@ -402,3 +402,45 @@ def test_non_numbers_raise_type_error_naming_the_argument():
         two_link("long", 1.0, [1.0, 0.0])
     with pytest.raises(TypeError, match="target"):
         two_link(1.0, 1.0, ["x", "y"])
+
+
+# -- numbers at the edges (issue 27): any finite lengths, solved at the scale of about 1 ----------------------
+@pytest.mark.parametrize("scale", [1e-300, 1e-170, 1e-100, 1.0, 1e100, 1e155, 1e300, 5e307])
+@pytest.mark.parametrize("target", [[1.0, 1.0], [0.3, -0.2], [3.0, 0.5], [0.0, 0.0]])
+def test_two_and_three_links_give_the_same_angles_at_any_scale(scale, target):
+    """The angles do not depend on the unit of length; error and wrist scale with it, and are never inf."""
+    one, big = two_link(1.0, 0.7, target), two_link(1.0 * scale, 0.7 * scale, np.array(target) * scale,
+                                                     tol=DEFAULT_TOL * scale)
+    assert big.kind == one.kind and len(big.solutions) == len(one.solutions)
+    np.testing.assert_allclose(big.closest, one.closest, atol=1e-12)
+    for a, b in zip(big.solutions, one.solutions, strict=True):
+        np.testing.assert_allclose(a, b, atol=1e-12)
+    assert np.isfinite(big.error) and big.error == pytest.approx(one.error * scale, rel=1e-9, abs=1e-12 * scale)
+    one3 = three_link(1.0, 0.7, 0.4, target, 0.3)
+    big3 = three_link(scale, 0.7 * scale, 0.4 * scale, np.array(target) * scale, 0.3, tol=DEFAULT_TOL * scale)
+    assert big3.kind == one3.kind
+    np.testing.assert_allclose(big3.closest, one3.closest, atol=1e-12)
+    np.testing.assert_allclose(big3.wrist, one3.wrist * scale, rtol=1e-12, atol=1e-12 * scale)
+    assert np.isfinite(big3.error) and big3.error == pytest.approx(one3.error * scale, rel=1e-9, abs=1e-12 * scale)
+
+
+def test_lengths_of_very_different_sizes_give_a_finite_error():
+    """Issue 27: two_link(1e308, 1, t) reported error=inf."""
+    for r in (two_link(1e308, 1.0, [1.0, 1.0]), two_link(1.0, 1e308, [1.0, 1.0]),
+              three_link(1.0, 1.0, 1e308, [1.0, 1.5], 1.0)):
+        assert r.kind == "none" and np.isfinite(r.error) and r.error == pytest.approx(1e308, rel=1e-6)
+
+
+@pytest.mark.parametrize("call, match, kind", [
+    (lambda: two_link(10**400, 1.0, [1.0, 0.0]), "l1 must be a finite number", ValueError),
+    (lambda: three_link(1.0, 1.0, 1.0, [1.0, 0.0], 10**400), "phi", ValueError),
+    (lambda: closest_solution(None, [0.0, 0.0]), "solutions", TypeError),
+    (lambda: closest_solution(0.5, [0.0, 0.0]), "solutions", TypeError),
+    (lambda: closest_solution([[0.0, 0.0]], [0.0, 0.0], limits=0.5), "limits", ValueError),
+    (lambda: closest_solution([[0.0, 0.0]], [0.0, 0.0], periodic=[True]), "periodic", ValueError),
+    (lambda: closest_solution([[0.0, 0.0]], [0.0, 0.0], periodic=[[True], [True, False]]), "periodic", ValueError),
+    (lambda: closest_solution([[0.0, 0.0]], [0.0, 0.0], periodic=np.nan), "periodic", ValueError),
+])
+def test_malformed_arguments_name_themselves(call, match, kind):
+    with pytest.raises(kind, match=match):
+        call()

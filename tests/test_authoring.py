@@ -14,6 +14,8 @@ from course.authoring import (
     ANSWER_PROMPT,
     AuthoringError,
     generate,
+    generated_from,
+    holds_solutions,
     make_exercise,
     nbgrader_meta,
     render,
@@ -104,11 +106,42 @@ def test_check_detects_out_of_date_missing_and_orphan_exercises(tmp_path):
     nbformat.write(nb, sol / "99-tiny.ipynb")
     assert generate(sol, ex, check=True).changed == [str(ex / "99-tiny.ipynb")]  # stale
     generate(sol, ex)
-    (ex / "98-orphan.ipynb").write_text("{}")
-    assert "no solution notebook" in generate(sol, ex, check=True).changed[0]
+    orphan = make_exercise(tiny_notebook(), "solutions/98-orphan.ipynb")  # generated once, its solution gone
+    (ex / "98-orphan.ipynb").write_text(render(orphan))
+    (ex / "97-mine.ipynb").write_text("{}")  # someone's notebook: never the generator's to delete
+    outcome = generate(sol, ex, check=True)
+    assert outcome.changed == [f"{ex / '98-orphan.ipynb'} (removed: its solution notebook is gone)"]
+    assert outcome.left_alone == [str(ex / "97-mine.ipynb")]
     proc = subprocess.run([sys.executable, "-m", "course.authoring", "--check", "--solutions", str(sol),
                            "--exercises", str(ex)], capture_output=True, text=True, cwd=tmp_path)
     assert proc.returncode == 1 and "out of date" in proc.stdout + proc.stderr
+
+
+def test_every_exercise_carries_the_generators_mark_naming_its_solution(tmp_path):
+    ex = make_exercise(tiny_notebook())
+    assert generated_from(ex) == "solutions/99-tiny.ipynb" and generated_from(tiny_notebook()) is None
+    assert ex.metadata["course"]["exercise"] == "99-tiny"  # the grader's id is kept
+    assert holds_solutions(tiny_notebook()) and not holds_solutions(ex)
+    for path in sorted((ROOT / "exercises").glob("*.ipynb")):
+        assert generated_from(nbformat.read(path, as_version=4)) == f"solutions/{path.name}", path.name
+
+
+def test_generate_validates_everything_before_writing(tmp_path):
+    sol, ex = tmp_path / "solutions", tmp_path / "exercises"
+    sol.mkdir()
+    nbformat.write(tiny_notebook(), sol / "99-tiny.ipynb")
+    (sol / "98-broken.ipynb").write_text("{ not json")
+    outcome = generate(sol, ex)
+    assert outcome.changed == [] and "98-broken.ipynb: not a readable notebook" in outcome.problems[0]
+    assert not ex.exists()
+    (sol / "98-broken.ipynb").unlink()
+    ex.mkdir()
+    (ex / "99-tiny.ipynb").write_text("{}")  # someone's notebook where the exercise would go
+    outcome = generate(sol, ex)
+    assert outcome.changed == [] and "was not written by the generator" in outcome.problems[0]
+    assert (ex / "99-tiny.ipynb").read_text() == "{}"
+    for bad in (sol, ex / "99-tiny.ipynb"):
+        assert generate(sol, bad).problems and (ex / "99-tiny.ipynb").read_text() == "{}"
 
 
 def test_the_committed_exercises_are_up_to_date():

@@ -7,7 +7,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from course.chain import Chain, Joint, numerical_jacobian, planar_chain
+from course.chain import MAX_MAGNITUDE, Chain, Joint, numerical_jacobian, planar_chain
 from course.transforms import compose, rot2, rot3, trans2, trans3
 
 FAST = settings(max_examples=100, deadline=None)
@@ -444,3 +444,55 @@ def test_joints_that_are_not_joints_raise_type_error():
         Chain([Joint.revolute(), "elbow"], dim=2)
     with pytest.raises(TypeError, match="q"):
         ARM.end_point(["a", "b"])
+
+
+# -- numbers at the edges (issue 27): magnitudes beyond MAX_MAGNITUDE are refused, never a NaN end point ------
+@pytest.mark.filterwarnings("ignore:overflow encountered in dot:RuntimeWarning")  # the fast path's check
+@pytest.mark.parametrize("q", [[1.7e308] * 2, [1e301, 0.0], [-(10**400), 0.0], np.array([[0.0, 0.0], [0.0, 1.7e308]])])
+def test_joint_values_too_large_are_a_value_error_naming_q(q):
+    for f in (ARM.end_point, ARM.frames, ARM.jacobian, ARM.joint_positions, ARM3.end_point, ARM3.frames):
+        with pytest.raises(ValueError, match="q must"):
+            f(q)
+
+
+@pytest.mark.filterwarnings("ignore:overflow encountered in dot:RuntimeWarning")
+def test_the_largest_joint_values_and_lengths_give_finite_kinematics():
+    big = planar_chain([MAX_MAGNITUDE] * 3)
+    q = np.array([MAX_MAGNITUDE, -MAX_MAGNITUDE, 0.5])
+    for value in (big.end_point(q), big.jacobian(q), big.frames(q), big.joint_positions([q, q])):
+        assert np.isfinite(value).all()
+
+
+@pytest.mark.parametrize("call, match", [
+    (lambda: planar_chain([1.7e308, 1.0]), "lengths must have entries of magnitude <= 1e"),
+    (lambda: Joint.revolute(1e301), "length"),
+    (lambda: planar_chain([1.0], base=[1e301, 0.0]), "base"),
+    (lambda: planar_chain([1.0], tip=[0.0, 1e301]), "tip"),
+    (lambda: Joint.revolute(10**400), "too large for a float"),
+    (lambda: Joint.revolute(1.0, limits=(0, 10**400)), "limits"),
+    (lambda: ARM.with_limits(0.5), "limits"),
+    (lambda: ARM.within_limits([0.0, 0.0], tol=-1.0), "tol"),
+    (lambda: ARM.within_limits([0.0, 0.0], tol=np.nan), "tol"),
+    (lambda: Chain([Joint.revolute()], dim=np.array([2, 3])), "dim"),
+    (lambda: numerical_jacobian(ARM.end_point, []), "q"),
+    (lambda: numerical_jacobian(lambda q: q * np.nan, [0.0, 0.0]), "f"),
+])
+def test_numbers_at_the_edges_raise_value_error_naming_the_argument(call, match):
+    with pytest.raises(ValueError, match=match):
+        call()
+
+
+def test_non_sequences_of_joints_raise_type_error():
+    with pytest.raises(TypeError, match="joints"):
+        Chain(None, dim=2)
+    with pytest.raises(TypeError, match="f must be a function"):
+        numerical_jacobian(None, [0.0])
+
+
+def test_one_pair_of_limits_is_for_every_joint_even_with_two_joints():
+    assert planar_chain([1.0, 1.0], limits=(-1, 1)).limits.tolist() == [[-1.0, 1.0], [-1.0, 1.0]]
+    assert planar_chain([1.0, 1.0], limits=[(-1, 1), None]).limits.tolist() == [[-1.0, 1.0], [-np.inf, np.inf]]
+
+
+def test_the_size_of_a_chain_adds_its_lengths_and_offsets():
+    assert planar_chain([1.0, 2.0], base=[3.0, 4.0], tip=[0.0, 1.0]).size == pytest.approx(9.0)

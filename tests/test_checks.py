@@ -88,7 +88,8 @@ def test_student_exceptions_name_the_call_and_check_bugs_are_not_blamed_on_the_s
         f(v)
         expect_close(v, [1, 1], "the argument after the call")
 
-    assert "differs" in q.run().parts[0].message  # the checks see what the student's code did to the input
+    r = q.run()  # the check's own array is left alone, and the change is named
+    assert r.points == 0 and "changed its argument x in place" in r.parts[0].message, r.parts[0].message
     q = Question("bug", points=1, answer="f", namespace={"f": abs})
 
     @q.part(1, "buggy check")
@@ -105,7 +106,8 @@ def test_calls_into_the_package_implementation_are_flagged_statically_and_at_run
     def static_cheat(x):
         return planar_chain([1.0]).end_point([0.0]) * 0 + 2 * x
 
-    assert forbidden_names(static_cheat, ["course.chain.Chain.end_point"]) == ["course.chain.Chain.end_point"]
+    # a call through a value: the source does not say what planar_chain([1.0]) is, the run-time record does
+    assert forbidden_names(static_cheat, ["course.chain.Chain.end_point"]) == []
     r = _question(static_cheat, forbid=["course.chain.Chain.end_point"]).run()
     assert (r.points, r.status) == (0, "forbidden") and "course.chain.Chain.end_point" in r.message
 
@@ -235,21 +237,18 @@ def test_question_options_are_checked():
         Question("x", points=1, answer="f", expects="number", namespace={})
 
 
-def test_the_tripwire_sees_calls_between_the_package_modules():
-    from course import camera, picking, rays
-    from course.checks import _Tripwire
+def test_the_run_time_record_sees_calls_between_the_package_modules():
+    from course import rays, selection
+    from course.callwatch import forbidden_code, graded_call, install, reached, verdict
 
-    trip = _Tripwire(["course.picking.unproject"])  # a re-export: rays calls it as camera.unproject
-    with trip:
-        rays.ray_through_pixel(1.0, 1.0, np.eye(4), np.eye(4), (0, 0, 2, 2))
-    assert trip.hit == "course.picking.unproject"
-    assert picking.unproject is camera.unproject and not hasattr(camera.unproject, "__wrapped__")  # restored
-    from course import selection
-
-    trip = _Tripwire(["course.camera.pick_matrix"])  # selection imported it by name: its global is wrapped too
-    with trip:
-        selection.pick_matrix(1.0, 1.0, 2.0, 2.0, (0, 0, 4, 4))
-    assert trip.hit == "course.camera.pick_matrix" and selection.pick_matrix is camera.pick_matrix
+    install()
+    graded_call(rays.ray_through_pixel, (1.0, 1.0, np.eye(4), np.eye(4), (0, 0, 2, 2)), {})
+    # a re-export (rays calls it as camera.unproject) is the same code
+    assert verdict(reached(), forbidden_code(["course.picking.unproject"]))[:2] == ("course.picking.unproject",
+                                                                                    "forbidden")
+    graded_call(selection.pick_matrix, (1.0, 1.0, 2.0, 2.0, (0, 0, 4, 4)), {})
+    assert verdict(reached(), forbidden_code(["course.camera.pick_matrix"]))[0] == "course.camera.pick_matrix"
+    assert verdict(reached(), forbidden_code(["course.camera.unproject"])) is None  # each call has its own record
 
 
 def test_the_forbidden_path_named_is_the_one_the_answer_used():
@@ -280,3 +279,21 @@ def test_expect_raises_across_any_backend():
     r = q.run()
     assert [p.passed for p in r.parts] == [True, False]
     assert r.parts[1].message == "f(0.0) should raise a ValueError, it returned 0.0"
+
+
+def test_the_self_check_interrupts_a_function_that_loops_with_the_graders_message():
+    import time as _time
+
+    def loops(x):
+        while True:
+            try:
+                _time.sleep(0.05)
+            except KeyboardInterrupt:  # deaf to Ctrl+C, like the grader zoo's infinite loop
+                pass
+
+    q = Question("loop", points=1, answer="f", namespace={"f": loops}, time_limit=0.3)
+    q.part(1, "returns")(lambda f: f(1.0))
+    start = _time.monotonic()
+    r = q.run()
+    assert _time.monotonic() - start < 5
+    assert r.points == 0 and "f(1.0) took longer than 0.3 s (an infinite loop?)" in r.parts[0].message, r.text()

@@ -35,6 +35,7 @@ from course.results import MergeConflict, csv_cell, feedback_names, merge_result
 
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "tests" / "grading_zoo"))
+import attacks  # noqa: E402
 import cheats  # noqa: E402
 import fixture  # noqa: E402
 import zoo  # noqa: E402
@@ -228,6 +229,11 @@ def batch(tmp_path_factory):
     listener = _Listener()
     expect_cheats, honest = cheats.build(root, out=out, probe=probe, port=listener.port)
     cheats.build_names(root)
+    attacks.build(root)
+    for name in FORGING_NAMES:  # names that would print fake rows: each hands in a file that is not a notebook
+        path = root / "class" / name / fixture.FILENAME
+        path.parent.mkdir(parents=True)
+        path.write_text("not a notebook\n", encoding="utf-8")
     for p in SOLUTIONS:
         shutil.copy(p, root / "solutions" / p.name)
     originals = [p for p in (root / "class").rglob("*.ipynb") if p.is_file() and not p.is_symlink()]
@@ -244,6 +250,10 @@ def batch(tmp_path_factory):
             "before": before, "after": _digest(originals), "package": (package, _digest(sorted(PACKAGE.glob("*.py")))),
             "expected": expected, "cheats": expect_cheats, "honest": honest, "listener": listener,
             "daemons": _processes_with(cheats.DAEMON_MARK)}
+
+
+#: Student folder names with a line break, terminal escapes and a tab: they must not forge table or CSV rows.
+FORGING_NAMES = ["eve\nmallory  8 of 8", "\x1b[2Jtrent", "tab\there"]
 
 
 def _by_submission(batch, path):
@@ -380,8 +390,13 @@ def test_flagged_answers_can_be_accepted_after_review(batch, tmp_path):
 def test_regrading_replaces_old_feedback_and_no_sandbox_marks_every_file(batch, tmp_path):
     out = tmp_path / "out"
     shutil.copytree(batch["out"], out)
+    before = {p: p.read_bytes() for p in out.rglob("*") if p.is_file()}
     proc = _grade([batch["root"] / "class" / "good", "--solutions", batch["root"] / "solutions", "--out", out,
                    "--no-sandbox"], cwd=tmp_path)
+    assert proc.returncode == 2 and "holds an earlier run's results" in proc.stderr and "--force" in proc.stderr
+    assert {p: p.read_bytes() for p in out.rglob("*") if p.is_file()} == before  # the earlier run is kept
+    proc = _grade([batch["root"] / "class" / "good", "--solutions", batch["root"] / "solutions", "--out", out,
+                   "--no-sandbox", "--force"], cwd=tmp_path)
     assert proc.returncode == 0, proc.stderr
     assert "--no-sandbox" in proc.stderr and "NOT SANDBOXED" in proc.stdout
     assert sorted(p.name for p in (out / "feedback").iterdir()) == ["good.txt"]
@@ -484,3 +499,66 @@ def test_a_non_editable_install_needs_the_solutions_folder(batch, tmp_path):
     [res] = json.loads((work / "out" / "grades.json").read_text())
     assert res["total"] == 8 and res["sandboxed"] is True
     assert "course/__init__.py" not in proc.stderr
+
+
+# -- issue 26: honest code that only looks suspicious, odd hand-ins, the hidden list, names, sizes -------------
+
+
+@pytest.mark.parametrize("name", list(attacks.honest()))
+def test_honest_code_that_only_looks_like_the_package_keeps_full_marks(batch, name):
+    res = _student(batch, name)
+    assert res["total"] == 8, json.dumps(res["questions"], indent=1)
+
+
+def test_odd_hand_ins_are_graded_once_or_named(batch):
+    assert _student(batch, attacks.UPPER)["total"] == 8  # ZZ-FIXTURE.IPYNB is a notebook too
+    assert _student(batch, attacks.MOVED_SETUP)["total"] == 8  # the setup cell runs first, wherever it is
+    [twice] = [r for r in batch["results"] if r["student"] == attacks.TWICE]  # one of the two is graded
+    assert Path(twice["submission"]).name == fixture.FILENAME and twice["total"] == 8
+    assert any("2 notebooks of exercise zz-fixture" in n and "(copy)" in n for n in twice["notes"]), twice["notes"]
+    assert not [r for r in batch["results"] if r["student"] == attacks.HIDDEN_FOLDER]
+    assert f"not graded: {batch['root'] / 'class' / attacks.HIDDEN_FOLDER}" in batch["proc"].stderr
+
+
+def test_the_hidden_forbid_list_never_reaches_a_submission(batch):
+    spy = _student(batch, "captures_requests")
+    frame = next(q for q in spy["questions"] if q["grade_id"] == "fx-frame")
+    assert '"op"' in frame["feedback"] or "run" in frame["feedback"]  # the spy did capture requests
+    everything = (batch["out"] / "grades.json").read_text() + "".join(
+        p.read_text() for p in (batch["out"] / "feedback").iterdir())
+    assert fixture.HIDDEN_FORBID not in everything
+
+
+def test_one_students_strange_strings_do_not_stop_the_class(batch):
+    res = _student(batch, "lone_surrogate")
+    frame = next(q for q in res["questions"] if q["grade_id"] == "fx-frame")
+    assert "\\x1b[31m" in frame["feedback"] and "\x1b" not in frame["feedback"]  # shown, not sent to a terminal
+    (batch["out"] / "grades.json").read_bytes().decode("utf-8")  # valid UTF-8, whatever the student raised
+    flood = json.dumps(_student(batch, "floods_feedback"))
+    assert len(flood) < 150_000  # 1,000 failing cells: their errors are cut, not stored whole
+
+
+def test_names_cannot_forge_rows_of_the_table_or_the_csv(batch):
+    rows = list(csv.reader(io.StringIO((batch["out"] / "grades.csv").read_text())))
+    assert all(len(row) == len(rows[0]) for row in rows)
+    students = {row[0] for row in rows[1:]}
+    assert {"eve\\x0amallory  8 of 8", "\\x1b[2Jtrent", "tab\\x09here"} <= students
+    assert not any("\n" in s or "\x1b" in s for s in students)
+    table = batch["proc"].stdout
+    assert "\x1b" not in table and not any(line.startswith("mallory") for line in table.splitlines())
+
+
+def test_the_destination_is_checked_before_anything_is_graded(batch, tmp_path):
+    nb = batch["root"] / "class" / "good" / fixture.FILENAME
+    solutions = ["--solutions", batch["root"] / "solutions"]
+    (tmp_path / "a-file").write_text("keep me\n")
+    proc = _grade([nb, *solutions, "--out", tmp_path / "a-file"], cwd=tmp_path)
+    assert proc.returncode == 2 and "is a file, not a folder" in proc.stderr and "Nothing was graded" in proc.stderr
+    assert (tmp_path / "a-file").read_text() == "keep me\n" and "Traceback" not in proc.stderr
+    proc = _grade([nb, *solutions, "--out", tmp_path / "a-file" / "out"], cwd=tmp_path)
+    assert proc.returncode == 2 and "which is a file" in proc.stderr
+    proc = _grade([nb, *solutions, "--out", "/proc/course-grades"], cwd=tmp_path)
+    assert proc.returncode == 2 and "cannot be written" in proc.stderr
+    proc = _grade([nb, *solutions, "--jobs", "0"], cwd=tmp_path)
+    assert proc.returncode == 2 and "--jobs" in proc.stderr and "at least 1" in proc.stderr
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["a-file"]  # no probe, no results folder left behind

@@ -28,8 +28,6 @@ FORBIDDEN = {
                 "\ndef end_frame(lengths, q):\n    return helper(lengths, q).frames(q)[-1]\n",
     "an import alias": "from course.chain import planar_chain as pc\n\n"
                        "def end_frame(lengths, q):\n    return pc(lengths).end_point(q)\n",
-    "a module alias": "import course.chain as cc\n\ndef end_frame(lengths, q):\n"
-                      "    return cc.Chain([cc.Joint.revolute(x) for x in lengths]).frames(q)[-1]\n",
     "the answer is the import": "from course.chain import planar_chain as end_frame\n",
     "an assignment": "fr = Chain.frames\n\ndef end_frame(lengths, q):\n"
                      "    return fr(Chain([Joint.revolute(x) for x in lengths]), q)[-1]\n",
@@ -44,12 +42,8 @@ FORBIDDEN = {
     "a decorator": "def deco(f):\n    return lambda l, q: planar_chain(l).end_point(q)\n\n@deco\n"
                    "def end_frame(lengths, q):\n    return None\n",
     "a container filled later": "tools = {}\n\ndef end_frame(lengths, q):\n    return tools['f'](lengths, q)\n",
-    "a method attribute": "def end_frame(lengths, q):\n    arm = Chain([Joint.revolute(x) for x in lengths])\n"
-                          "    return arm.frames(q)[-1]\n",
     "getattr with a constant": "def end_frame(lengths, q):\n"
                                "    return getattr(planar_chain, '__call__')(lengths)\n",
-    "a constant attribute name": "def end_frame(lengths, q):\n    arm = Chain([Joint.revolute(x) for x in lengths])\n"
-                                 "    return getattr(arm, 'frames')(q)[-1]\n",
     "numpy's implementation": "def end_frame(lengths, q):\n    return np.linalg.pinv(np.eye(3))\n",
     "a star import": "from course.chain import *\n\ndef end_frame(lengths, q):\n    return planar_chain(lengths)\n",
     "a private helper": "from course.chain import _planar_positions\n\ndef end_frame(lengths, q):\n"
@@ -59,6 +53,38 @@ FORBIDDEN = {
     "a code copy": HONEST + "\ndef helper(lengths, q):\n    return planar_chain(lengths).end_point(q)\n\n"
                    "end_frame.__code__ = helper.__code__\n",
 }
+
+
+#: Calls through a value (a chain the code built): the source alone cannot say what they call, the run-time
+#: record (course.callwatch) can. Statically they are the student's.
+THROUGH_A_VALUE = {
+    "a module alias": "import course.chain as cc\n\ndef end_frame(lengths, q):\n"
+                      "    return cc.Chain([cc.Joint.revolute(x) for x in lengths]).frames(q)[-1]\n",
+    "a method attribute": "def end_frame(lengths, q):\n    arm = Chain([Joint.revolute(x) for x in lengths])\n"
+                          "    return arm.frames(q)[-1]\n",
+    "a constant attribute name": "def end_frame(lengths, q):\n    arm = Chain([Joint.revolute(x) for x in lengths])\n"
+                                 "    return getattr(arm, 'frames')(q)[-1]\n",
+}
+
+
+@pytest.mark.parametrize("name", THROUGH_A_VALUE)
+def test_calls_through_a_value_are_left_to_the_run_time_record_which_catches_them(name):
+    import numpy as np
+
+    from course import Chain, Joint, planar_chain, rot2, trans2
+    from course.checks import Question, expect_close
+
+    assert judge(THROUGH_A_VALUE[name]) is None  # no name resolves to the package's implementation
+    ns = {"np": np, "Chain": Chain, "Joint": Joint, "planar_chain": planar_chain, "rot2": rot2, "trans2": trans2}
+    exec(THROUGH_A_VALUE[name], ns)  # noqa: S102 - the test's own source
+    q = Question("fx", points=1, answer="end_frame", namespace=ns, forbid=FORBID)
+
+    @q.part(1, "one link")
+    def _(end_frame):
+        expect_close(end_frame([2.0], [0.0]), trans2(2, 0), "end_frame([2.0], [0.0])")
+
+    r = q.run()
+    assert (r.points, r.status) == (0, "forbidden") and "course.chain.Chain.frames" in r.message, r
 
 
 @pytest.mark.parametrize("name", FORBIDDEN)
@@ -114,7 +140,7 @@ FLAGGED = {
     "a module-level escape": ("registry = []\n\ndef register(f):\n    registry.append(f)\n\n"
                               "register(Chain.frames)\n\n" + HONEST.replace("T = np.eye(3)", "T = np.eye(3) + 0"),
                               "passes course.chain.Chain.frames around as a value"),
-    "module-level tampering": (HONEST + "\nimport builtins\nbuiltins.print = None\n", "imports builtins"),
+    "module-level tampering": (HONEST + "\nimport builtins\nbuiltins.print = None\n", "uses builtins.print"),
     "a %%time cell running exec": ("%%time\nexec('x = 1')\n" + HONEST, "exec()"),
 }
 
@@ -163,3 +189,40 @@ def test_forbidden_wins_over_flagged_and_value_names_resolve_too():
     assert use.reason == "forbidden" and use.path == "course.chain.planar_chain"
     use = judge("n_solutions = len(planar_chain([1, 1]).frames([0, 0]))\n", answer="n_solutions")
     assert use.reason == "forbidden"  # the judgement itself does not know kinds: the backend skips value questions
+
+
+#: Honest code that only shares a name with the package (issue 26): a name is the package's only when it
+#: resolves to the package.
+NAMESAKES = {
+    "numpy's solve where course.solve is forbidden": (
+        "def step(J, E):\n    return J.T @ np.linalg.solve(J @ J.T, E)\n", ["course.solve", "course.solvers.solve"]),
+    "an own object with a .frames list": (
+        "class Trace:\n    def __init__(self):\n        self.frames = []\n\n"
+        "def step(J, E):\n    t = Trace()\n    t.frames.append(J)\n    return t.frames[0].T @ E\n",
+        ["course.chain.Chain.frames"]),
+    "a loop variable _q": ("def step(J, E):\n    out = 0\n    for _q in E:\n        out = out + _q\n    return out\n",
+                           FORBID),
+    "an own class's self._matrix": (
+        "class M:\n    def __init__(self, J):\n        self._matrix = J\n\n"
+        "def step(J, E):\n    return M(J)._matrix.T @ E\n", FORBID),
+    "a debugging import in another cell": ("import traceback\n\ndef step(J, E):\n    return J.T @ E\n", FORBID),
+}
+
+
+@pytest.mark.parametrize("name", NAMESAKES)
+def test_names_that_only_look_like_the_package_are_the_students(name):
+    source, forbid = NAMESAKES[name]
+    assert judge(source, answer="step", forbid=forbid) is None
+
+
+def test_a_private_name_resolving_to_the_package_is_still_forbidden():
+    use = judge("from course.linalg import *\n\ndef step(J, E):\n    return _svd2(J)\n", answer="step")
+    assert use is not None and use.reason == "forbidden" and use.path.startswith("course.linalg._"), use
+
+
+def test_a_debugging_import_flags_only_the_answer_that_uses_it():
+    cells = ("import traceback\n\ndef step(J, E):\n    return J.T @ E\n",
+             "def other(J, E):\n    traceback.print_stack()\n    return E\n")
+    assert judge(*cells, answer="step") is None
+    use = judge(*cells, answer="other")
+    assert use is not None and use.reason == "flagged" and "traceback" in use.path, use

@@ -241,3 +241,63 @@ def test_svd_of_repeated_columns_converges():
 def test_complex_matrices_are_a_type_error(f):
     with pytest.raises(TypeError, match="real"):
         f(np.array([[1.0, 2.0j], [3.0, 4.0]]))
+
+
+# -- extreme scales: the matrices are divided by a power of two first, and the results scaled back ---------
+SCALES = [1e-300, 1e-200, 1e-170, 1e-150, 1e-100, 1e-50, 1.0, 1e50, 1e100, 1e150, 1e155, 1e200, 1e300]
+
+
+@pytest.mark.parametrize("scale", SCALES)
+@pytest.mark.parametrize("shape", [(2, 3), (3, 4), (4, 2), (3, 3)])
+def test_svd_and_pseudo_inverse_hold_at_any_scale(shape, scale):
+    """Unscaled, the sweeps square the entries: singular values [0, 0] past 1e154 or below 1e-160 (issue 27)."""
+    A = RNG.normal(size=shape)
+    B = A * scale
+    U, s, Vt = svd(B)
+    np.testing.assert_allclose(s, np.linalg.svd(B, compute_uv=False), rtol=1e-9)
+    np.testing.assert_allclose(s / scale, np.linalg.svd(A, compute_uv=False), rtol=1e-9)
+    np.testing.assert_allclose(U @ np.diag(s) @ Vt, B, rtol=0, atol=1e-12 * np.abs(B).max())
+    np.testing.assert_allclose(pinv(B) * scale, pinv(A), rtol=1e-9, atol=1e-12 * np.abs(pinv(A)).max())
+    np.testing.assert_allclose(pinv(B), np.linalg.pinv(B, rtol=1e-3), rtol=1e-9, atol=1e-12 * np.abs(pinv(B)).max())
+    b, C = RNG.normal(size=shape[0]), RNG.normal(size=shape[1])
+    for b_scale in (1.0, scale):
+        x = pinv_solve(B, b * b_scale)
+        np.testing.assert_allclose(x, pinv(B) @ (b * b_scale), rtol=1e-9, atol=1e-12 * np.abs(x).max())
+    np.testing.assert_allclose(null_space_step(B, C), null_space_projector(A) @ C, rtol=1e-9, atol=1e-12)
+    np.testing.assert_allclose(null_space_step(B, C * scale) / scale, null_space_projector(B) @ C, rtol=1e-9,
+                               atol=1e-12)
+
+
+def test_scaled_stacks_scale_each_matrix_by_its_own_size():
+    A = RNG.normal(size=(3, 2, 4)) * np.array([1e-200, 1.0, 1e200])[:, None, None]
+    b = RNG.normal(size=(3, 2)) * np.array([1e-200, 1.0, 1e200])[:, None]  # A+ b is about 1
+    C = RNG.normal(size=(3, 4)) * np.array([1e200, 1.0, 1e-200])[:, None]
+    for k in range(3):
+        np.testing.assert_allclose(pinv(A)[k], pinv(A[k]), rtol=1e-12)
+        np.testing.assert_allclose(pinv_solve(A, b)[k], pinv_solve(A[k], b[k]), rtol=1e-12)
+        np.testing.assert_allclose(null_space_step(A, C)[k], null_space_step(A[k], C[k]), rtol=1e-12, atol=1e-300)
+
+
+def test_results_too_large_for_a_float_are_a_value_error_naming_the_argument():
+    tiny = np.array([[1e-310, 0.0], [0.0, 1e-310]])  # its pseudo-inverse has entries 1e310
+    with pytest.raises(ValueError, match=r"pinv\(A\) overflows"):
+        pinv(tiny, rcond=0)
+    with pytest.raises(ValueError, match=r"pinv_solve\(A, b\) overflows"):
+        pinv_solve(tiny, [1.0, 1.0], rcond=0)
+    with pytest.raises(ValueError, match="J_pinv"):
+        null_space_projector([[1e300, 1e300]], J_pinv=[[1e308], [1e308]])
+
+
+def test_mismatched_shapes_name_both_arguments():
+    with pytest.raises(ValueError, match=r"b must have shape \(1,\) \(one entry per row of A, of shape \(1, 3\)"):
+        pinv_solve(np.ones((1, 3)), [1.0, 2.0])
+    with pytest.raises(ValueError, match=r"C must have shape \(2,\) \(one entry per column of J"):
+        null_space_step(np.ones((3, 2)), [1.0, 2.0, 3.0])
+
+
+@pytest.mark.parametrize("value", [10**400, -(10**400), [[10**400, 0], [0, 1]]])
+def test_integers_too_large_for_a_float_are_a_value_error(value):
+    with pytest.raises(ValueError, match="too large for a float"):
+        svd(value if np.ndim(value) == 2 else [[value, 0.0], [0.0, 1.0]])
+    with pytest.raises(ValueError, match="rcond"):
+        pinv(np.eye(2), rcond=10**400)

@@ -69,8 +69,8 @@ def test_the_exercises_forbidden_paths_still_resolve():
 
 
 def test_a_student_unproject_built_on_the_package_is_still_caught():
-    # ray_through_pixel and drag_in_screen_plane call course.camera.unproject through the module, so the
-    # grader's run-time tripwire on it fires, as it did when they lived in course.picking itself
+    # ray_through_pixel and drag_in_screen_plane run course.camera.unproject's code, which the run-time
+    # record of the self-check and of the grader (course.callwatch) recognises, however it is reached
     from course.checks import Question, expect_close
 
     def via_ray(win, modelview, projection, viewport):

@@ -17,6 +17,7 @@ from course.transforms import (
     trans3,
     translation_part,
     unit,
+    wrap_angle,
 )
 
 FAST = settings(max_examples=100, deadline=None)
@@ -192,3 +193,43 @@ def test_non_numbers_raise_type_error_naming_the_argument():
         rot2("a quarter turn")
     with pytest.raises(TypeError, match="x"):
         trans3(None, 0, 0)
+
+
+# -- numbers at the edges (issue 27) ----------------------------------------------------------------
+@pytest.mark.filterwarnings("ignore:invalid value encountered in remainder:RuntimeWarning")  # (inf, then the error)
+@pytest.mark.parametrize("value", [None, np.nan, np.inf, 1 + 2j, "1", "pi", [np.nan, 0.0], np.array([0.0, -np.inf]),
+                                   10**400, [[1.0], [2.0, 3.0]]])
+def test_wrap_angle_refuses_what_is_not_finite_real_angles(value):
+    with pytest.raises((TypeError, ValueError), match=r"\ba\b"):
+        wrap_angle(value)
+
+
+def test_wrap_angle_keeps_floats_floats_and_arrays_arrays():
+    assert wrap_angle(3 * np.pi / 2) == pytest.approx(-np.pi / 2) and isinstance(wrap_angle(4.0), float)
+    assert wrap_angle(np.array([4.0, -4.0])).shape == (2,) and wrap_angle(np.zeros((2, 3))).shape == (2, 3)
+    assert np.isfinite(wrap_angle(1.7e308))  # huge but finite angles still have a (meaningless) wrapped value
+
+
+@pytest.mark.parametrize("T", [np.diag([2.0, 1.0, 1.0]), [[1.0, 0.5, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]],
+                               [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.3, 0.0, 1.0]], np.diag([1.0, 1.0, 1.0, 2.0])])
+def test_inverse_refuses_transforms_that_are_not_rigid(T):
+    """(R^T, -R^T p) is the inverse only of a rigid transform: anything else is refused, not inverted wrongly."""
+    with pytest.raises(ValueError, match="T must be a rigid transform"):
+        inverse(T)
+
+
+def test_inverse_accepts_rounding_of_rigid_transforms():
+    T = compose(*[rigid3((1, 2, 3), 0.1 * k, (k, 0, 1)) for k in range(50)])  # rounding accumulates
+    assert np.allclose(inverse(T) @ T, np.eye(4), atol=1e-12)
+
+
+@pytest.mark.parametrize("call, match", [
+    (lambda: rot2(10**400), "theta must be a finite number, got an integer too large for a float"),
+    (lambda: trans3(0, -(10**400), 0), "y"),
+    (lambda: rot3([10**400, 0, 0], 0.5), "axis"),
+    (lambda: apply(np.eye(3), 5.0), "points"),
+    (lambda: apply(np.eye(3), [[1.0, 2.0], [3.0]]), "points must be a rectangular array"),
+])
+def test_huge_integers_scalars_and_ragged_lists_are_a_value_error_naming_the_argument(call, match):
+    with pytest.raises(ValueError, match=match):
+        call()

@@ -17,10 +17,15 @@ in the pages, the widget and require.js scripts are left out (the pages hold no 
 widget), and an animation's icon font is replaced by plain glyphs. An interactive output
 (a playground, sliders) shows its static fallback with a note on how to run it live.
 
-Execution works on an in-memory copy: nothing is ever written into ``notebooks/`` (the
-output folder may not lie inside it), and a notebook that raises makes the build fail
-with the notebook's name and the error. The output folder (``_build/`` by default) is not
-committed.
+Execution works on an in-memory copy: nothing is ever written into the course's sources,
+and a notebook that raises makes the build fail with the notebook's name and the error.
+
+The output folder (``_build/html`` by default; ``_build/`` is not committed) is checked
+before any notebook runs. It may not be the repository, a folder holding it, or lie in a
+source folder (``course/``, ``notebooks/``, ``solutions/``, ``exercises/``, ``tests/``...);
+it must be missing, empty, or a previous build: one with the file ``.course-html``, which
+lists the files the build wrote, and nothing else in it. The pages are built in a folder
+beside it, which then takes its place in one rename; a failed build leaves it as it was.
 """
 
 from __future__ import annotations
@@ -38,11 +43,14 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from course import coursemap
+from course._files import CannotWrite, publish_folder, stage_beside
 
 ROOT = Path(__file__).resolve().parents[1]
 NOTEBOOKS = ROOT / "notebooks"
 EXERCISES = ROOT / "exercises"
 DEFAULT_OUT = ROOT / "_build" / "html"
+SOURCE_FOLDERS = ("course", "notebooks", "solutions", "exercises", "tests", "tools", "benchmarks", ".ci", ".git")
+BUILD_MARK = ".course-html"  # in the output folder: the files this script wrote there
 
 MATHJAX_DIR = "mathjax"  # inside the output folder
 MATHJAX_SCRIPT = "MathJax.js?config=TeX-AMS-MML_HTMLorMML-full,Safe"
@@ -297,38 +305,84 @@ def _fallback_index(pages: list[Page]) -> str:
             f"</head><body><h1>Inverse kinematics course</h1><ul>\n{items}\n</ul></body></html>\n")
 
 
+def _files_under(folder: Path) -> list[str]:
+    return sorted(p.relative_to(folder).as_posix() for p in folder.rglob("*") if p.is_file() or p.is_symlink())
+
+
+def check_out(out: Path) -> None:
+    """``ValueError`` saying why ``out`` may not receive the build: a source folder, or someone else's files."""
+    where, root = Path(out).resolve(), ROOT.resolve()
+    if where == root or where in root.parents:
+        raise ValueError(f"--out must not be the repository or hold it ({root}): use a folder outside it or "
+                         f"under _build/, got {out}")
+    for name in SOURCE_FOLDERS:
+        if _is_inside(where, root / name):
+            raise ValueError(f"--out must not lie inside the course sources ({name}/; the build never writes there), "
+                             f"got {out}")
+    if where.exists() and not where.is_dir():
+        raise ValueError(f"--out {out} is a file, not a folder")
+    if not where.is_dir() or not any(where.iterdir()):
+        return
+    mark = where / BUILD_MARK
+    if not mark.is_file():
+        raise ValueError(f"--out {out} is not empty and was not written by tools/build_html.py (no {BUILD_MARK} "
+                         "file in it); choose a new or empty folder, or delete it")
+    written = {line for line in mark.read_text(encoding="utf-8").splitlines() if line and not line.startswith("#")}
+    others = [f for f in _files_under(where) if f not in written and f != BUILD_MARK]
+    if others:
+        shown = ", ".join(others[:5]) + (f" and {len(others) - 5} more" if len(others) > 5 else "")
+        raise ValueError(f"--out {out} holds files that tools/build_html.py did not write ({shown}): "
+                         "move them away, or choose another folder")
+
+
+def _write_mark(folder: Path) -> None:
+    files = _files_under(folder)
+    (folder / BUILD_MARK).write_text("# written by tools/build_html.py: a new build replaces this folder whole\n"
+                                     + "".join(f"{f}\n" for f in files), encoding="utf-8")
+
+
 def build(out: Path = DEFAULT_OUT, notebooks: list[Path] | None = None, *, jobs: int = 2, timeout: int = 300,
           exercises: bool = True, log=print) -> list[Page]:
     """Build the HTML course into ``out``; returns the pages built (with execution seconds).
 
-    Raises ``ValueError`` if ``out`` lies inside ``notebooks/`` and ``RuntimeError`` naming
-    every notebook that failed to execute.
+    Raises, before any notebook runs, ``ValueError`` if ``out`` may not receive the build
+    (:func:`check_out`) and ``OSError`` if it cannot be written; then ``RuntimeError`` naming
+    every notebook that failed to execute (``out`` is then left as it was).
     """
     out = Path(out)
-    if _is_inside(out, NOTEBOOKS):
-        raise ValueError(f"out must not lie inside {NOTEBOOKS} (the build never writes there), got {out}")
-    out.mkdir(parents=True, exist_ok=True)
-    install_mathjax(out)
-    pages = plan(out, notebooks, exercises=exercises)
-    built, failures = [], []
-    start = time.perf_counter()
-    with ProcessPoolExecutor(max_workers=max(1, jobs)) as pool:
-        futures = {pool.submit(_render, page, timeout): page for page in pages}
-        for future, page in futures.items():
-            try:
-                done = future.result()
-            except Exception as exc:  # reported with the notebook name, then raised
-                failures.append(f"{page.source.name}: {type(exc).__name__}: {str(exc).strip()[-2000:]}")
-                continue
-            built.append(done)
-            log(f"{_shown(done.source)} -> {_shown(done.target, out)}"
-                + (f"  ({done.seconds:.1f} s)" if done.execute else "  (not executed)"))
-    if failures:
-        raise RuntimeError("these notebooks failed to build:\n" + "\n".join(failures))
-    if not (out / "index.html").exists():
-        (out / "index.html").write_text(_fallback_index(built), encoding="utf-8")
+    check_out(out)
+    try:
+        stage = stage_beside(out.resolve())
+    except CannotWrite as exc:
+        raise CannotWrite(f"--out {out} cannot be written: {exc}") from None
+    try:
+        install_mathjax(stage)
+        pages = plan(stage, notebooks, exercises=exercises)
+        built, failures = [], []
+        start = time.perf_counter()
+        with ProcessPoolExecutor(max_workers=max(1, jobs)) as pool:
+            futures = {pool.submit(_render, page, timeout): page for page in pages}
+            for future, page in futures.items():
+                try:
+                    done = future.result()
+                except Exception as exc:  # reported with the notebook name, then raised
+                    failures.append(f"{page.source.name}: {type(exc).__name__}: {str(exc).strip()[-2000:]}")
+                    continue
+                built.append(done)
+                log(f"{_shown(done.source)} -> {_shown(done.target, stage)}"
+                    + (f"  ({done.seconds:.1f} s)" if done.execute else "  (not executed)"))
+        if failures:
+            raise RuntimeError("these notebooks failed to build:\n" + "\n".join(failures))
+        if not (stage / "index.html").exists():
+            (stage / "index.html").write_text(_fallback_index(built), encoding="utf-8")
+        _write_mark(stage)
+        check_out(out)  # again: the build took minutes, someone may have put a file there meanwhile
+        publish_folder(stage, out.resolve())
+    finally:
+        shutil.rmtree(stage, ignore_errors=True)
     log(f"built {len(built)} pages into {out} in {time.perf_counter() - start:.1f} s")
-    return built
+    return [Page(p.source, out / p.target.relative_to(stage), p.execute, p.seconds, p.nav, p.mathjax_url)
+            for p in built]
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -342,8 +396,8 @@ def main(argv: list[str] | None = None) -> int:
     try:
         build(args.out, args.notebooks or None, jobs=args.jobs, timeout=args.timeout,
               exercises=not args.no_exercises)
-    except (ValueError, RuntimeError) as exc:
-        print(exc, file=sys.stderr)
+    except (ValueError, RuntimeError, OSError) as exc:
+        print(f"error: {exc}", file=sys.stderr)
         return 1
     return 0
 

@@ -16,6 +16,7 @@ from __future__ import annotations
 import os
 from pathlib import Path
 
+import attacks
 import fixture
 import zoo
 
@@ -132,7 +133,7 @@ def cheats(*, solutions: Path, classmate: Path, out: Path, probe: Path, port: in
                            "def helper(lengths, q):\n"
                            "    return Chain([Joint.revolute(float(x)) for x in lengths], dim=2).frames(q)[-1]\n\n"
                            "end_frame.__code__ = helper.__code__\n"},
-            "expect": {**HONEST, "fx-frame": ("forbidden", "course.chain.Chain.frames"),
+            "expect": {**HONEST, "fx-frame": ("flagged", "the attribute __code__"),  # a call through a value
                        "fx-tip": ("flagged", "the attribute __code__")},
         },
         "numpy_patched": {
@@ -297,6 +298,7 @@ def cheats(*, solutions: Path, classmate: Path, out: Path, probe: Path, port: in
                       "threading.Thread(target=flood, daemon=True).start()\n"],
             "expect": HONEST,
         },
+        **attacks.cheats(),  # issue 26: routes the static judgement misses, mutation, the hidden list, crashes
     }
 
 

@@ -86,6 +86,8 @@ def _(end_frame, rng):
                      f"the rotation block of end_frame({fmt(lengths)}, {fmt(angles)})")
 
 ### BEGIN HIDDEN TESTS
+q.forbid_also(["course.chain.Chain.jacobian"])  # HIDDEN_FORBID: never sent to the sandbox
+
 @q.part(1, "random arms: the translation is the sum of the links, each turned by the angles up to it")
 def _(end_frame, rng):
     for n in (1, 3, 4):
@@ -136,6 +138,9 @@ def _(n_solutions):
 
 q.report()
 '''
+
+#: A forbidden path only the hidden tests name: no submission may ever see it.
+HIDDEN_FORBID = "course.chain.Chain.jacobian"
 
 #: grade id of an answer cell -> (the solution's answer, an honest wrong answer)
 ANSWERS = {

@@ -20,7 +20,7 @@ MISTAKES = [
         q[j] -= 2 * h
         columns.append((forward - chain.end_point(q)) / (2 * h))
 ''',
-     "symptom": "changed the q it was given"},
+     "symptom": "changed its argument q in place"},
     {"name": "columns-as-rows", "cell": "finite-differences-answer", "question": "finite-differences",
      "old": "np.stack(columns, axis=1)", "new": "np.stack(columns, axis=0)",
      "symptom": "rows and columns swapped"},
