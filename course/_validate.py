@@ -165,6 +165,37 @@ def as_int(value, name: str, *, minimum: int = 0, maximum: int | None = None) ->
     return int(value)
 
 
+def as_axes(ax, name: str = "ax", *, dim: int = 2, what: str = "in 3D"):
+    """``ax`` if it is matplotlib axes (``projection="3d"`` ones for ``dim=3``, to draw ``what``); else a
+    TypeError (ValueError) naming ``name``."""
+    from matplotlib.axes import Axes
+
+    if not isinstance(ax, Axes):
+        raise TypeError(f"{name} must be matplotlib axes (fig, ax = plt.subplots()), got {_short(ax)}")
+    if dim == 3 and not hasattr(ax, "set_zlim"):
+        raise ValueError(f"{name} must be 3D axes (fig.add_subplot(projection='3d')) to use {what}")
+    return ax
+
+
+#: Largest pixel coordinate or pixel tolerance accepted: a screen is far smaller, and beyond it
+#: unprojection and squared pixel distances lose all precision.
+PIXEL_BOUND = 1e9
+
+
+def as_pixel(value, name: str, *, nonnegative: bool = False) -> float:
+    """A pixel coordinate (or tolerance) as a float of magnitude at most :data:`PIXEL_BOUND`.
+
+    >>> as_pixel(1e308, "y")
+    Traceback (most recent call last):
+    ...
+    ValueError: y must be a pixel coordinate of magnitude <= 1e+09, got 1e+308
+    """
+    x = as_scalar(value, name, nonnegative=nonnegative)
+    if abs(x) > PIXEL_BOUND:
+        raise ValueError(f"{name} must be a pixel coordinate of magnitude <= {PIXEL_BOUND:g}, got {x:g}")
+    return x
+
+
 def as_flag(value, name: str) -> bool:
     """Return ``value`` as a ``bool``: only True, False (and numpy's bools) are flags.
 

@@ -13,7 +13,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ._validate import as_scalar
+from ._validate import as_axes, as_pixel
 from .camera import pixel_from_data
 from .geometry import _closest_on_segments, as_bounded, as_length
 
@@ -79,7 +79,9 @@ def pick_2d_on_axes(ax, points_or_segments, x_px, y_px, *, tolerance_px=5.0):
     >>> pick_2d_on_axes(ax, P, x, y, tolerance_px=5)
     1
     """
+    as_axes(ax)
     X = as_bounded(points_or_segments, "points_or_segments")
-    if X.shape[-1] != 2 or X.ndim not in (2, 3):
+    if X.ndim not in (2, 3) or X.shape[-1] != 2:
         raise ValueError(f"points_or_segments must have shape (N, 2) or (N, 2, 2), got {X.shape}")
-    return pick_2d(pixel_from_data(ax, X), [as_scalar(x_px, "x_px"), as_scalar(y_px, "y_px")], tolerance_px)
+    x, y, tol = as_pixel(x_px, "x_px"), as_pixel(y_px, "y_px"), as_pixel(tolerance_px, "tolerance_px", nonnegative=True)
+    return pick_2d(pixel_from_data(ax, X), [x, y], tol)

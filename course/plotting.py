@@ -25,11 +25,21 @@ from __future__ import annotations
 
 import numpy as np
 from matplotlib import animation as mpl_animation
-from matplotlib.axes import Axes
 from matplotlib.colors import is_color_like
 from matplotlib.patches import Arc, Ellipse
 
-from ._validate import _short, as_camera, as_finite, as_flag, as_int, as_q, as_scalar, as_text, check_finite_result
+from ._validate import (
+    _short,
+    as_axes,
+    as_camera,
+    as_finite,
+    as_flag,
+    as_int,
+    as_q,
+    as_scalar,
+    as_text,
+    check_finite_result,
+)
 from .chain import MAX_MAGNITUDE, _as_chain
 from .geometry import box_corners, capsule_frame
 
@@ -66,13 +76,8 @@ MAX_INTERVAL = 2**31 - 1
 
 
 def _axes(ax, name: str = "ax", *, dim: int = 2, what: str = "in 3D"):
-    """``ax`` if it is matplotlib axes (``projection="3d"`` ones for ``dim=3``, to draw ``what``); else a TypeError
-    (ValueError) naming ``name``."""
-    if not isinstance(ax, Axes):
-        raise TypeError(f"{name} must be matplotlib axes (fig, ax = plt.subplots()), got {_short(ax)}")
-    if dim == 3 and not hasattr(ax, "set_zlim"):
-        raise ValueError(f"{name} must be 3D axes (fig.add_subplot(projection='3d')) to draw {what}")
-    return ax
+    """``ax`` if it is matplotlib axes (3D ones for ``dim=3``); else an error naming ``name``."""
+    return as_axes(ax, name, dim=dim, what=what)
 
 
 def _color(value, name: str):

@@ -18,7 +18,7 @@ from __future__ import annotations
 import numpy as np
 
 from . import camera
-from ._validate import as_scalar
+from ._validate import as_axes, as_pixel
 from .geometry import MAX_COORDINATE, _closest_on_segments, _dot, as_bounded, as_length, as_point3
 from .transforms import unit
 
@@ -106,7 +106,7 @@ def ray_through_pixel(x, y, modelview, projection, viewport) -> Ray:
     >>> r.origin.round(12).tolist(), r.direction.round(12).tolist()
     ([0.0, 0.0, 4.0], [0.0, 0.0, -1.0])
     """
-    x, y = as_scalar(x, "x"), as_scalar(y, "y")
+    x, y = as_pixel(x, "x"), as_pixel(y, "y")
     # the grader records this call of camera.unproject by its code (course.callwatch), however it is reached
     near, far = camera.unproject([[x, y, 0.0], [x, y, 1.0]], modelview, projection, viewport)
     origin = as_bounded(near, f"the near-plane point under pixel ({x}, {y})")
@@ -128,7 +128,8 @@ def ray_from_axes3d(ax, x_px, y_px) -> Ray:
     >>> bool(r.direction[2] < -0.99)     # looking straight down
     True
     """
-    return ray_through_pixel(x_px, y_px, *camera.axes3d_camera(ax))
+    as_axes(ax, dim=3, what="a 3D ray")
+    return ray_through_pixel(as_pixel(x_px, "x_px"), as_pixel(y_px, "y_px"), *camera.axes3d_camera(ax))
 
 
 # ---------------------------------------------- intervals: vectorised ray/solid intersection

@@ -19,6 +19,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from ._validate import as_flag, as_q
 from .geometry import MAX_COORDINATE, as_bounded, as_length, as_point3, box_corners
 from .rays import (
     Ray,  # noqa: F401  (the examples use it)
@@ -231,6 +232,13 @@ def _pad(lo, hi):
     return lo - eps, hi + eps
 
 
+def _sequence(value, name: str) -> tuple:
+    """``value`` (a list or tuple, or another iterable that is not text) as a tuple; a TypeError naming ``name``."""
+    if isinstance(value, (str, bytes, dict)) or not hasattr(value, "__iter__"):
+        raise TypeError(f"{name} must be a list, got {type(value).__name__}")
+    return tuple(value)
+
+
 class Node:
     """A node of a hierarchical model: a frame, its primitives, its children (the lecture's "modèle hiérarchique").
 
@@ -264,7 +272,7 @@ class Node:
     def __init__(self, name, transform=None, primitives=(), children=()):
         T = _node_transform(transform)
         T.setflags(write=False)
-        primitives, children = tuple(primitives), tuple(children)
+        primitives, children = _sequence(primitives, "primitives"), _sequence(children, "children")
         for i, p in enumerate(primitives):
             if not isinstance(p, _Primitive):
                 raise TypeError(f"primitives[{i}] must be a Sphere, Box, Capsule or Segment2D, got {type(p).__name__}")
@@ -509,6 +517,7 @@ def pick(root, ray, *, use_bounds=True, stats=None):
     >>> hit.path, hit.t
     (('scene', 'near'), 3.5)
     """
+    use_bounds = as_flag(use_bounds, "use_bounds")
     flat = _flat_of(root)
     o, d = _ray_arrays(ray)
     _check_ray_in_range(flat, o, d)
@@ -562,6 +571,7 @@ def pick_descend(root, ray, *, use_bounds=True, stats=None):
     >>> pick_descend(Node("n", None, [Sphere([0, 0, 0], 1)]), Ray([0, 0, 5], [0, 0, -1])).t
     4.0
     """
+    use_bounds = as_flag(use_bounds, "use_bounds")
     flat = _flat_of(root)  # the nodes in drawing order, with their cached world bounding boxes
     o, d = _ray_arrays(ray)
     _check_ray_in_range(flat, o, d)
@@ -623,6 +633,9 @@ def chain_scene(chain, q, radius, *, name="chain") -> Node:
     >>> hit.path, hit_link(hit)
     (('chain', 0, 1), (1, 0.5))
     """
+    if not (hasattr(chain, "frames") and hasattr(chain, "n")):
+        raise TypeError(f"chain must be a Chain (course.planar_chain, course.Chain), got {type(chain).__name__}")
+    q = as_q(q, chain.n, batch=False)
     radius = as_length(radius, "radius")
     F = _lift_frames(chain.frames(q))
     P = as_bounded(F[:, :3, 3], "the chain's joint positions at q")
@@ -642,7 +655,9 @@ def hit_link(hit) -> tuple[int, float]:
     >>> hit_link(pick(chain_scene(planar_chain([2]), [0], 0.1), Ray([0.5, 0, 1], [0, 0, -1])))
     (0, 0.25)
     """
-    prim = hit.node.primitives[hit.primitive] if hit is not None and hit.node is not None else None
+    if not isinstance(hit, Hit):
+        raise TypeError(f"hit must be a Hit (what pick returns), got {type(hit).__name__}")
+    prim = hit.node.primitives[hit.primitive] if hit.node is not None else None
     if not isinstance(prim, Capsule) or isinstance(hit.path[-1], bool) or not isinstance(hit.path[-1], int):
         raise ValueError("hit must be a Hit on a link of a chain_scene (a capsule in a node named by its index)")
     return hit.path[-1], prim.fraction(hit.local_point)

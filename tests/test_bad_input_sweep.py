@@ -145,7 +145,6 @@ def _forbid_also(paths):
     return _question().forbid_also(paths)
 
 
-OUTSIDE = "the picking modules (scene.py, rays.py, picking2d.py) are outside this change (issue 27)"
 HUGE_CHAIN = {"chain of 1e100": course.planar_chain([1e100] * 3)}
 
 
@@ -226,7 +225,7 @@ CASES = [
                                          "projection": CAMERA[1], "viewport": CAMERA[2]}),
     Case("pick_matrix", course.pick_matrix, {"x": 200, "y": 150, "dx": 5, "dy": 5, "viewport": CAMERA[2]}),
     Case("Ray", course.Ray, {"origin": [0, 0, 5], "direction": [0, 0, -1]}),
-    Case("ray_through_pixel", course.ray_through_pixel, known=OUTSIDE, args={"x": 200, "y": 150, "modelview": CAMERA[0],
+    Case("ray_through_pixel", course.ray_through_pixel, args={"x": 200, "y": 150, "modelview": CAMERA[0],
                                                          "projection": CAMERA[1], "viewport": CAMERA[2]}),
     Case("intersect_sphere", course.intersect_sphere, {"ray": RAY, "center": [0.5, 0, 0], "radius": 1.0}),
     Case("intersect_box", course.intersect_box, {"ray": RAY, "lo": [0, -1, -1], "hi": [1, 1, 1]}),
@@ -238,20 +237,20 @@ CASES = [
     Case("Box", course.Box, {"lo": [0, 0, 0], "hi": [1, 1, 1]}),
     Case("Capsule", course.Capsule, {"a": [0, 0, 0], "b": [1, 0, 0], "radius": 0.5}),
     Case("Segment2D", course.Segment2D, {"a": [0, 0], "b": [1, 0], "tolerance": 0.1}),
-    Case("Node", course.Node, known=OUTSIDE, args={"name": "n", "transform": np.eye(4), "primitives": [course.Sphere([0, 0, 0], 1)],
+    Case("Node", course.Node, args={"name": "n", "transform": np.eye(4), "primitives": [course.Sphere([0, 0, 0], 1)],
                                "children": ()}),
-    Case("pick", course.pick, known=OUTSIDE, args={"root": SCENE, "ray": RAY, "use_bounds": True}),
+    Case("pick", course.pick, args={"root": SCENE, "ray": RAY, "use_bounds": True}),
     Case("pick_brute_force", course.pick_brute_force, {"root": SCENE, "ray": RAY}),
-    Case("chain_scene", course.chain_scene, known=OUTSIDE, args={"chain": ARM, "q": Q3, "radius": 0.1, "name": "arm"}),
+    Case("chain_scene", course.chain_scene, args={"chain": ARM, "q": Q3, "radius": 0.1, "name": "arm"}),
     Case("select", course.select, {"root": SCENE, "x": 200, "y": 150, "dx": 5, "dy": 5, "modelview": CAMERA[0],
                                    "projection": CAMERA[1], "viewport": CAMERA[2], "resolution": 16}),
     Case("SelectMode", course.SelectMode, {"modelview": CAMERA[0], "projection": CAMERA[1],
                                            "viewport": CAMERA[2], "resolution": 16}),
     Case("pick_2d", course.pick_2d, {"points_or_segments": [[0, 0], [1, 0]], "xy": [0.9, 0.1], "tolerance": 0.2}),
-    Case("pick_2d_on_axes", course.pick_2d_on_axes, known=OUTSIDE, args={"ax": AX, "points_or_segments": [[0, 0], [1, 0]],
+    Case("pick_2d_on_axes", course.pick_2d_on_axes, args={"ax": AX, "points_or_segments": [[0, 0], [1, 0]],
                                                      "x_px": 10, "y_px": 10, "tolerance_px": 5.0}),
-    Case("ray_from_axes3d", course.ray_from_axes3d, known=OUTSIDE, args={"ax": AX3, "x_px": 100, "y_px": 100}),
-    Case("hit_link", course.hit_link, known=OUTSIDE, args={"hit": course.pick(SCENE, course.Ray([0.5, 0.0, 5.0], [0.0, 0.0, -1.0]))}),
+    Case("ray_from_axes3d", course.ray_from_axes3d, args={"ax": AX3, "x_px": 100, "y_px": 100}),
+    Case("hit_link", course.hit_link, args={"hit": course.pick(SCENE, course.Ray([0.5, 0.0, 5.0], [0.0, 0.0, -1.0]))}),
     Case("drag_in_screen_plane", course.drag_in_screen_plane, {
         "anchor_world": [0, 0, 0], "from_px": [200, 150], "to_px": [210, 150], "modelview": CAMERA[0],
         "projection": CAMERA[1], "viewport": CAMERA[2]}),

@@ -152,7 +152,7 @@ BOUND = "must have entries of magnitude <= 1e\\+150 \\(larger ones overflow squa
     (lambda: intersect_segment_2d(Ray([0, 0, 5], [0, 0, -1]), [0, 0], [1e300, 0], 1), "b " + BOUND),
     (lambda: intersect_segment_2d(Ray([0, 0, 5], [0, 0, -1]), [0, 0], [1, 0], 1e200), r"tolerance must be <= 1e\+150"),
     (lambda: ray_through_pixel(1e300, 50, look_at([0, 0, 5], [0, 0, 0], [0, 1, 0]), perspective(60, 1, 1, 10),
-                               (0, 0, 100, 100)), r"the near-plane point under pixel \(1e\+300, 50.0\) " + BOUND),
+                               (0, 0, 100, 100)), r"x must be a pixel coordinate of magnitude <= 1e\+09, got 1e\+300"),
 ])
 def test_coordinates_beyond_the_bound_are_a_clear_error(call, match):
     with pytest.raises(ValueError, match=match):
