@@ -61,7 +61,7 @@ def run(mode: str, folder: Path, jobs: int, old: Path) -> tuple[float, dict]:
         env["PYTHONPATH"] = str(old)
     else:
         env["PYTHONPATH"] = os.pathsep.join([str(ROOT), env.get("PYTHONPATH", "")]).rstrip(os.pathsep)
-        args += ["--seed", "1"] + (["--no-sandbox"] if mode == "no sandbox" else [])
+        args += ["--seed", "1", "--force"] + (["--no-sandbox"] if mode == "no sandbox" else [])  # repeats reuse out
     t0 = time.perf_counter()
     proc = subprocess.run([sys.executable, "-m", "course.grade", *args], env=env, cwd=folder, capture_output=True,
                           text=True)

@@ -145,7 +145,11 @@ def test_an_unprivileged_user_in_its_own_process_list(probed):
 
 def test_only_the_environment_and_the_package_are_visible(probed):
     facts = probed["facts"]
-    assert facts["solutions"] is False and facts["package_dir"] == ["course"]
+    # the package, and the Python environment where it lies inside the checkout (python -m venv .venv): it is bound
+    # read-only so that Python runs; solutions/ and everything else beside them stay invisible
+    inside = [Path(p).resolve() for p in (sys.prefix, sys.base_prefix)]
+    environment = {p.relative_to(ROOT.resolve()).parts[0] for p in inside if ROOT.resolve() in p.parents}
+    assert facts["solutions"] is False and facts["package_dir"] == sorted({"course", *environment})
     assert not any(facts["visible"].values()), facts["visible"]
     # other checkouts beside this one are not there (below /tmp the sandbox's own /tmp has entries of its own)
     assert ROOT.name in facts["siblings"] and not facts["neighbour"], facts["siblings"]
