@@ -178,3 +178,25 @@ def test_the_student_copy_names_only_public_forbidden_paths():
                 assert not private, f"{path.name}: the visible check names private paths {private}"
 
 
+
+
+#: Issue 26's answers that zero an array argument and return zeros: with the check's own arguments zeroed
+#: after the call, the expected value was zeros too. Each must now earn nothing, hidden tests included.
+MUTATIONS = {
+    "06-pseudo-inverse-svd": ("pinv-answer", "pinv",
+                              "def truncated_pinv(A, rcond=1e-3):\n    A[...] = 0\n"
+                              "    return np.zeros((np.shape(A)[1], np.shape(A)[0]))\n"),
+    "09-transpose-and-ccd": ("transpose-answer", "transpose",
+                             "def transpose_step(J, E):\n    E[...] = 0\n    return np.zeros(np.shape(J)[1])\n"),
+}
+
+
+@pytest.mark.parametrize("notebook", MUTATIONS)
+def test_changing_an_argument_in_place_earns_nothing(notebook):
+    cell, question, source = MUTATIONS[notebook]
+    answers = answer_sources(ROOT / "solutions" / f"{notebook}.ipynb")
+    answers[cell] = source
+    results, _ = run_checks(ROOT / "solutions" / f"{notebook}.ipynb", answers)  # hidden tests included
+    r = results[question]
+    assert r.points == 0, r.text()
+    assert "in place" in r.text(), r.text()
