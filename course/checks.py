@@ -631,7 +631,8 @@ def _is_private(name: str) -> bool:
 
 _PRIVATE: dict[str, str] | None = None
 #: Modules of the grading machinery (sandbox, executor, wire format, judgement), not of the course.
-_GRADING_MACHINERY = ("executor", "remote", "wire", "sandbox", "provenance", "worker", "grader", "grade", "results")
+_GRADING_MACHINERY = ("executor", "remote", "wire", "sandbox", "provenance", "worker", "grader", "grade", "results",
+                      "callwatch", "cgroups")
 
 
 def private_names() -> dict[str, str]:

@@ -415,7 +415,7 @@ class _Controller(_Observable):
         return Readout(mode=mode, grabbed=grabbed, target=tuple(float(v) for v in self.target),
                        end=tuple(float(v) for v in end), point=tuple(float(v) for v in point),
                        error=float(np.linalg.norm(goal - point)),
-                       iterations=its, reason=reason, success=ok,  # the solver's Reason: "unreachable" still matches
+                       iterations=its, reason=reason, success=ok,
                        singular_values=tuple(float(v) for v in sv), manipulability=manip,
                        on_limit=tuple(bool(b) for b in self.on_limit()) if self.limits else (False,) * self.chain.n)
 

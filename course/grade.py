@@ -1,7 +1,6 @@
-"""``python -m course.grade``: the command line of :mod:`course.grader`, the batch grader.
+"""``python -m course.grade``: the batch grader's command (:func:`course.grader.main`).
 
-The module was renamed ``course.grader`` (``course.checks`` holds the checks inside the
-notebooks); this name stays so that the documented command keeps working.
+The grader itself is :mod:`course.grader`; this module is only the documented command's name.
 """
 
 import sys
@@ -9,9 +8,6 @@ import sys
 if __name__ == "__main__":
     # see course.grader: skip the optional IRI grammar that jsonschema compiles at every start
     sys.modules.setdefault("rfc3987_syntax", None)
+    from course.grader import main
 
-from .grader import *  # noqa: F403
-from .grader import __all__, main  # noqa: F401
-
-if __name__ == "__main__":
     sys.exit(main())

@@ -72,10 +72,6 @@ Reasons (:data:`REASONS`):
 * ``"stalled"``: no progress, yet not a minimum of the error: the method got stuck (even
   after probing around), or the probes were used up.
 
-``"unreachable"``, the name of the two minima before they were told apart, still compares
-equal to ``"out_of_reach"`` and ``"local_minimum"`` for one release, with a
-``DeprecationWarning``.
-
 >>> import numpy as np
 >>> from course import planar_chain
 >>> arm = planar_chain([1.0, 1.0, 1.0])
@@ -91,7 +87,6 @@ from __future__ import annotations
 import cmath
 import math
 import operator
-import warnings
 from dataclasses import dataclass
 
 import numpy as np
@@ -124,7 +119,6 @@ __all__ = [
     "Method",
     "METHODS",
     "REASONS",
-    "Reason",
     "pinv_step",
     "transpose_step",
     "dls_step",
@@ -162,43 +156,7 @@ REASONS = {
     "stalled": "no progress, yet not a minimum of the error: the method got stuck (even after probing around)",
 }
 _CONVERGED, _MAX_ITER, _OUT_OF_REACH, _LOCAL_MINIMUM, _STALLED = range(5)
-_DEPRECATED_REASON = "unreachable"
-_MINIMA = ("out_of_reach", "local_minimum")
-
-
-class Reason(str):
-    """A reason of :data:`REASONS`: a plain string, which also answers to its deprecated name.
-
-    ``"unreachable"`` was the one name of both minima; it compares equal to
-    ``"out_of_reach"`` and ``"local_minimum"`` (with a ``DeprecationWarning``) for one
-    release, so that code written for it keeps working.
-
-    >>> r = Reason("local_minimum")
-    >>> r == "local_minimum", r in REASONS
-    (True, True)
-    >>> import warnings
-    >>> with warnings.catch_warnings():
-    ...     warnings.simplefilter("ignore", DeprecationWarning)
-    ...     r == "unreachable", Reason("stalled") == "unreachable"
-    (True, False)
-    """
-
-    __slots__ = ()
-
-    def __eq__(self, other):
-        if isinstance(other, str) and str.__eq__(other, _DEPRECATED_REASON) and not str.__eq__(self, other):
-            warnings.warn('reason "unreachable" is deprecated: it is now "out_of_reach" (provably beyond the chain) '
-                          'or "local_minimum" (a minimum from this start)', DeprecationWarning, stacklevel=2)
-            return str(self) in _MINIMA
-        return str.__eq__(self, other)
-
-    def __ne__(self, other):
-        return not self.__eq__(other)
-
-    __hash__ = str.__hash__
-
-
-_REASON_OF_CODE = tuple(Reason(name) for name in ("converged", "max_iter", "out_of_reach", "local_minimum", "stalled"))
+_REASON_OF_CODE = ("converged", "max_iter", "out_of_reach", "local_minimum", "stalled")
 
 
 # ---------------------------------------------------------------------------------------
@@ -244,7 +202,7 @@ class IKResult:
     error : float
         ``|target - f(q)|`` (with an orientation target, the norm of the position error
         stacked with the weighted orientation error).
-    reason : Reason
+    reason : str
         One of :data:`REASONS` (a ``str``).
     history : tuple of Step
         ``history[0]`` is the starting pose (step zeros), then one record per iteration;
@@ -274,7 +232,7 @@ class BatchResult:
     success : (B,) bool ndarray
     iterations : (B,) int ndarray
     error : (B,) ndarray
-    reason : (B,) ndarray of Reason (str), one of :data:`REASONS` per target
+    reason : (B,) ndarray of str, one of :data:`REASONS` per target
     """
 
     q: np.ndarray
@@ -1421,11 +1379,7 @@ _LOOP_CHECKS = {
 def _loop_options(options, *values):
     """The loop's keywords (in the order of :data:`LOOP_DEFAULTS`), checked where they are not the defaults.
 
-    The deprecated ``unreachable_rtol`` (in ``options``) is taken as ``minimum_rtol``.
     """
-    if "unreachable_rtol" in options:
-        warnings.warn("unreachable_rtol is deprecated: it is now minimum_rtol", DeprecationWarning, stacklevel=4)
-        values = values[:-1] + (options.pop("unreachable_rtol"),)
     if all(map(operator.is_, values, _LOOP_DEFAULT_VALUES)):  # the defaults are known good
         return values
     return tuple(v if v is d else _LOOP_CHECKS[k](v, k) for (k, d), v in zip(LOOP_DEFAULTS.items(), values,
@@ -1506,9 +1460,7 @@ def solve(chain, target, q0, method="pinv", *, tol=1e-6, max_iter=None, max_step
         the target is provably beyond the chain or its limits: further from the base than
         the links and prismatic extensions can stretch, or closer than a revolute chain can
         fold); ``"local_minimum"`` (a minimum of ``|E|`` above ``tol`` from this start:
-        another start may do better); ``"stalled"`` (no progress, yet not a minimum). The
-        deprecated ``"unreachable"`` compares equal to ``"out_of_reach"`` and
-        ``"local_minimum"``, with a ``DeprecationWarning``.
+        another start may do better); ``"stalled"`` (no progress, yet not a minimum).
 
     Raises
     ------

@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from course import Chain, Joint, planar_chain
-from course.solvers import METHODS, NOISE_RTOL, REASONS, Reason, solve, solve_many
+from course.solvers import METHODS, NOISE_RTOL, REASONS, solve, solve_many
 
 ALL = list(METHODS)
 
@@ -172,38 +172,16 @@ def test_a_target_within_tol_of_the_reach_is_not_claimed_out_of_reach():
     assert res.reason != "out_of_reach"
 
 
-def test_the_old_reason_still_answers_with_a_warning():
+def test_reasons_are_plain_strings_and_the_removed_names_are_gone():
     arm = planar_chain([0.5, 0.5])
     far = solve(arm, [3.0, 0.0], [0.1, 0.2])
-    stuck = solve(corner_arm(), [-1.0, 0.6], np.deg2rad([-50.0, 5.0, 80.0]))
-    near = solve(arm, [0.5, 0.5], [0.1, 0.2])
-    assert isinstance(far.reason, Reason) and isinstance(far.reason, str)
-    with pytest.warns(DeprecationWarning, match="unreachable"):
-        assert far.reason == "unreachable"
-    with pytest.warns(DeprecationWarning, match="out_of_reach"):
-        assert stuck.reason == "unreachable"
-    with pytest.warns(DeprecationWarning):
-        assert "unreachable" != near.reason
-    with pytest.warns(DeprecationWarning):
-        assert far.reason in ("unreachable", "stalled")
-    out = solve_many(arm, [[3.0, 0.0], [0.5, 0.5]], [0.1, 0.2])
-    with pytest.warns(DeprecationWarning):
-        assert (out.reason == "unreachable").tolist() == [True, False]
     with warnings.catch_warnings():
-        warnings.simplefilter("error")  # the new names never warn
-        assert far.reason == "out_of_reach" and far.reason != "local_minimum" and far.reason in REASONS
-        assert {far.reason: 1}["out_of_reach"] == 1
-        assert pickle.loads(pickle.dumps(far.reason)) == "out_of_reach"
-        assert f"{far.reason}" == "out_of_reach" and repr(far.reason) == "'out_of_reach'"
-
-
-def test_unreachable_rtol_is_minimum_rtol_with_a_warning():
-    arm = corner_arm()
-    args = ([-1.0, 0.6], np.deg2rad([-50.0, 5.0, 80.0]))
-    with pytest.warns(DeprecationWarning, match="minimum_rtol"):
-        old = solve(arm, *args, unreachable_rtol=0.0)
-    new = solve(arm, *args, minimum_rtol=0.0)
-    assert old.reason == new.reason == "stalled"  # no gradient is small enough for a zero tolerance
+        warnings.simplefilter("error")  # no name warns any more
+        assert type(far.reason) is str and far.reason == "out_of_reach" and far.reason in REASONS
+        assert far.reason != "unreachable"  # the name removed in CHANGELOG.md
+        assert pickle.loads(pickle.dumps(far.reason)) == "out_of_reach" and repr(far.reason) == "'out_of_reach'"
+    with pytest.raises((TypeError, ValueError), match="unreachable_rtol"):
+        solve(arm, [3.0, 0.0], [0.1, 0.2], unreachable_rtol=0.0)
 
 
 # --- thresholds relative to the scale of the problem -----------------------------------------------------
