@@ -39,6 +39,15 @@ class CannotWrite(OSError):
     """A folder cannot be created where asked: a file in the way, or the file system refuses."""
 
 
+def is_inside(path, folder) -> bool:
+    """Whether ``path`` is ``folder`` or lies under it (both resolved: links followed, ``..`` gone).
+
+    >>> is_inside("/a/b/../c", "/a"), is_inside("/ab", "/a")
+    (True, False)
+    """
+    return Path(folder).resolve() in (p := Path(path).resolve(), *p.parents)
+
+
 def _nearest_existing(path: Path) -> Path:
     """``path`` itself if it exists (or is a symbolic link), else its nearest ancestor that does."""
     while not (path.exists() or path.is_symlink()) and path != path.parent:

@@ -165,15 +165,15 @@ def as_int(value, name: str, *, minimum: int = 0, maximum: int | None = None) ->
     return int(value)
 
 
-def as_axes(ax, name: str = "ax", *, dim: int = 2, what: str = "in 3D"):
-    """``ax`` if it is matplotlib axes (``projection="3d"`` ones for ``dim=3``, to draw ``what``); else a
+def as_axes(ax, name: str = "ax", *, dim: int = 2, what: str = "to draw in 3D"):
+    """``ax`` if it is matplotlib axes (``projection="3d"`` ones for ``dim=3``, needed ``what``); else a
     TypeError (ValueError) naming ``name``."""
     from matplotlib.axes import Axes
 
     if not isinstance(ax, Axes):
         raise TypeError(f"{name} must be matplotlib axes (fig, ax = plt.subplots()), got {_short(ax)}")
     if dim == 3 and not hasattr(ax, "set_zlim"):
-        raise ValueError(f"{name} must be 3D axes (fig.add_subplot(projection='3d')) to use {what}")
+        raise ValueError(f"{name} must be 3D axes (fig.add_subplot(projection='3d')) {what}")
     return ax
 
 
@@ -194,6 +194,20 @@ def as_pixel(value, name: str, *, nonnegative: bool = False) -> float:
     if abs(x) > PIXEL_BOUND:
         raise ValueError(f"{name} must be a pixel coordinate of magnitude <= {PIXEL_BOUND:g}, got {x:g}")
     return x
+
+
+def as_sequence(value, name: str, expected: str = "a list") -> tuple:
+    """``value`` (a list, a tuple or another iterable that is not text or a dict) as a tuple; else a
+    TypeError naming ``name`` and what was ``expected``.
+
+    >>> as_sequence("abc", "joints", "a sequence of Joint")
+    Traceback (most recent call last):
+    ...
+    TypeError: joints must be a sequence of Joint, got 'abc'
+    """
+    if isinstance(value, (str, bytes, dict)) or not np.iterable(value):
+        raise TypeError(f"{name} must be {expected}, got {_short(value)}")
+    return tuple(value)
 
 
 def as_flag(value, name: str) -> bool:

@@ -52,7 +52,7 @@ from pathlib import Path
 
 import nbformat
 
-from ._files import CannotWrite, publish_folder, stage_beside
+from ._files import CannotWrite, is_inside, publish_folder, stage_beside
 
 __all__ = [
     "BEGIN_SOLUTION",
@@ -315,19 +315,15 @@ def _read_sources(solutions: Path) -> tuple[dict[str, str], list[str]]:
     return texts, problems
 
 
-def _is_inside(path: Path, folder: Path) -> bool:
-    return path == folder or folder in path.parents
-
-
 def _destination_problems(exercises: Path, solutions: Path) -> list[str]:
     """Why ``exercises`` cannot receive generated notebooks at all (not what is in it)."""
     where = exercises.resolve()
     if exercises.exists() and not exercises.is_dir():
         return [f"--exercises {exercises}: is a file, not a folder"]
-    if _is_inside(where, solutions.resolve()):
+    if is_inside(where, solutions.resolve()):
         return [f"--exercises {exercises}: is or lies in the solutions folder; the generator never writes there"]
     for chapters in {ROOT / "notebooks", solutions.parent / "notebooks"}:
-        if _is_inside(where, chapters.resolve()):
+        if is_inside(where, chapters.resolve()):
             return [f"--exercises {exercises}: is or lies in the chapters folder {chapters}; "
                     "the generator never writes there"]
     return []

@@ -31,7 +31,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ._validate import _short, as_finite, as_q, as_scalar, check_magnitude
+from ._validate import _short, as_finite, as_q, as_scalar, as_sequence, check_magnitude
 from .transforms import unit
 
 __all__ = ["Joint", "Chain", "planar_chain", "numerical_jacobian", "MAX_MAGNITUDE"]
@@ -169,9 +169,7 @@ class Chain:
                 self.dim not in (2, 3):
             raise ValueError(f"dim must be 2 or 3, got {_short(self.dim)}")
         object.__setattr__(self, "dim", int(self.dim))
-        if isinstance(self.joints, (str, bytes)) or not np.iterable(self.joints):
-            raise TypeError(f"joints must be a sequence of Joint, got {_short(self.joints)}")
-        joints = tuple(self.joints)
+        joints = as_sequence(self.joints, "joints", "a sequence of Joint")
         if not joints:
             raise ValueError("joints must contain at least one Joint")
         for i, j in enumerate(joints):

@@ -68,7 +68,9 @@ import importlib
 import importlib.util
 import inspect
 import math
+import signal
 import sys
+import threading
 import time
 import types
 import warnings
@@ -79,7 +81,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ._validate import _short, as_finite, as_real, as_scalar, as_text
+from ._validate import _short, as_finite, as_real, as_scalar, as_sequence, as_text
 
 __all__ = [
     "RECORD_MIME",
@@ -173,6 +175,17 @@ class ForbiddenUse(Exception):
         self.line = line
 
 
+def _judge_record(record, forbidden: dict[str, str]) -> None:
+    """:class:`ForbiddenUse` when a call's run-time record (:mod:`course.callwatch`) shows that it ran a
+    forbidden implementation ("forbidden"), or that the record is missing or was fought ("flagged")."""
+    from .callwatch import verdict
+
+    found = verdict(record, forbidden)
+    if found is not None:
+        path, reason, line = found
+        raise ForbiddenUse(path, reason="flagged" if reason == "tampered" else reason, line=line)
+
+
 class AnswerMissing(Exception):
     """The answer is not there (not defined, not run, or of the wrong kind); the message says which."""
 
@@ -240,9 +253,7 @@ def _author_tolerances(atol, rtol) -> tuple[float, float]:
 
 
 def _author_mistakes(mistakes) -> tuple:
-    if isinstance(mistakes, (str, bytes)) or not np.iterable(mistakes):
-        raise TypeError(f"mistakes must be a sequence of Mistake, got {_short(mistakes)}")
-    mistakes = tuple(mistakes)
+    mistakes = as_sequence(mistakes, "mistakes", "a sequence of Mistake")
     if not all(isinstance(m, Mistake) for m in mistakes):
         raise TypeError(f"mistakes must be a sequence of Mistake, got {_short(mistakes)}")
     return mistakes
@@ -250,9 +261,7 @@ def _author_mistakes(mistakes) -> tuple:
 
 def _author_paths(paths, name: str) -> list:
     """Dotted paths, as a list of strings."""
-    if isinstance(paths, (str, bytes)) or not np.iterable(paths):
-        raise TypeError(f"{name} must be a list of dotted paths (strings), got {_short(paths)}")
-    paths = list(paths)
+    paths = list(as_sequence(paths, name, "a list of dotted paths (strings)"))
     for path in paths:
         as_text(path, name)
     return paths
@@ -681,17 +690,11 @@ def _code_objects(code: types.CodeType) -> Iterable[types.CodeType]:
             yield from _code_objects(const)
 
 
-def _loaded_names(code: types.CodeType) -> tuple[set[str], set[str]]:
-    """Global names and attribute names loaded anywhere in ``code`` (and nested functions)."""
-    globals_, attrs = set(), set()
-    for co in _code_objects(code):
-        for ins in dis.get_instructions(co):
-            if ins.opname in ("LOAD_GLOBAL", "LOAD_NAME"):
-                globals_.add(str(ins.argval).removeprefix("NULL + ").removesuffix(" + NULL"))
-            elif ins.opname in ("LOAD_ATTR", "LOAD_METHOD", "IMPORT_FROM", "IMPORT_NAME"):
-                for piece in str(ins.argval).split("."):
-                    attrs.add(piece.removeprefix("NULL|self + ").removesuffix(" + NULL|self"))
-    return globals_, attrs
+def _loaded_globals(code: types.CodeType) -> set[str]:
+    """Global names loaded anywhere in ``code`` (and nested functions)."""
+    return {str(ins.argval).removeprefix("NULL + ").removesuffix(" + NULL")
+            for co in _code_objects(code) for ins in dis.get_instructions(co)
+            if ins.opname in ("LOAD_GLOBAL", "LOAD_NAME")}
 
 
 def _from_course(obj) -> bool:
@@ -751,7 +754,7 @@ def forbidden_names(func: Callable, forbid: Iterable[str]) -> list[str]:
             return
         seen.add(id(code))
         globs = getattr(f, "__globals__", {})
-        names, attrs = _loaded_names(code)
+        names = _loaded_globals(code)
         captured = [*(getattr(f, "__defaults__", None) or ()), *(getattr(f, "__kwdefaults__", None) or {}).values()]
         free = {}
         for var, cell in zip(code.co_freevars, getattr(f, "__closure__", None) or (), strict=False):
@@ -964,9 +967,6 @@ def _time_limit(seconds: float):
     The alarm repeats every second until the block ends. A loop that catches every exception
     (``except BaseException``) cannot be stopped from inside the kernel; the grader kills its sandbox.
     """
-    import signal
-    import threading
-
     if not hasattr(signal, "setitimer") or threading.current_thread() is not threading.main_thread():
         yield
         return
@@ -1022,7 +1022,7 @@ class LocalBackend:
 
     def wrap(self, question: Question, obj) -> Callable:
         """``obj`` wrapped so that calls raise the exceptions of this module (see :class:`Question`)."""
-        from .callwatch import forbidden_code, graded_call, install, reached, verdict
+        from .callwatch import forbidden_code, graded_call, install, reached
 
         install()  # the record of what a call runs (course.callwatch), as in the official grader
         forbidden = forbidden_code(question.forbid)
@@ -1038,12 +1038,9 @@ class LocalBackend:
                     out = graded_call(obj, theirs[0], theirs[1])
             except BaseException as exc:  # noqa: BLE001 - judged below, after the record
                 failure = exc
-            found = verdict(reached(), forbidden)
             if isinstance(failure, _OverTime):
                 raise StudentCallFailed(f"took longer than {question.time_limit:g} s (an infinite loop?)", text)
-            if found is not None:
-                path, reason, line = found
-                raise ForbiddenUse(path, reason="flagged" if reason == "tampered" else reason, line=line)
+            _judge_record(reached(), forbidden)
             if isinstance(failure, NotImplementedError):
                 raise NotImplementedByStudent(_innermost_function(failure)) from failure
             if isinstance(failure, (Exception, SystemExit)):  # the student's code failed (or called sys.exit)

@@ -66,9 +66,10 @@ from pathlib import Path
 import nbformat
 
 from . import cgroups, sandbox
+from ._files import _nearest_existing
 from .authoring import BEGIN_SOLUTION, ROOT, exercise_cell, nbgrader_meta
 from .remote import DEFAULT_MAX_REPLY
-from .results import MergeConflict, merge_results, remove_stale, safe_name, safe_record, table, write_results
+from .results import MergeConflict, merge_results, remove_stale, safe_name, table, write_results
 
 __all__ = ["Submission", "Settings", "SolutionsError", "find_submissions", "read_submission", "find_solutions",
            "load_sources", "merge", "grade_many", "shard", "ProgressBar", "table", "main"]
@@ -487,8 +488,8 @@ def grade_one(sub: Submission, sources: dict, settings: Settings, uid: int | Non
         if result_file.exists():
             res = json.loads(result_file.read_text(encoding="utf-8"))
             if "error" not in res:
-                return cap_feedback(safe_record(res))
-            reason = f"grader error: {safe_record(res['error'])}"
+                return cap_feedback(res)  # (its strings are made safe where they are written: course.results)
+            reason = f"grader error: {res['error']}"
         else:
             tail = (err or b"").decode("utf-8", "replace").strip().splitlines()[-3:]
             reason = "grader error: the worker stopped without a result" + (f" ({' | '.join(tail)})" if tail else "")
@@ -662,7 +663,7 @@ def grade_many(subs: list[Submission], *, sources_dir: Path, out: Path, jobs: in
                 if sub.path in duplicates:
                     res.setdefault("notes", []).append(duplicates[sub.path])
                 with lock:
-                    results.append(safe_record(res))
+                    results.append(res)
                     write_results(results, out, changed={res["student"]})
                 if progress is not None:
                     progress.update(f"{sub.student} {sub.path.name}")
@@ -723,7 +724,7 @@ def check_destination(out: Path, *, force: bool = False) -> str:
     if earlier and not force:
         return (f"--out {out} holds an earlier run's results ({', '.join(earlier)}); pass --force to replace them, "
                 "or choose another folder")
-    existing = next((p for p in [out, *out.absolute().parents] if p.exists()), Path("/"))
+    existing = _nearest_existing(out.absolute())
     if not existing.is_dir():
         return f"--out {out} lies under {existing}, which is a file"
     try:  # a probe that leaves nothing behind: nothing is created before grading starts

@@ -34,17 +34,14 @@ import html
 import numpy as np
 
 from . import display
-from ._validate import as_camera, as_finite, as_flag, as_q, check_magnitude
+from ._validate import as_camera, as_flag, as_pixel, as_q
 from .chain import Chain
 from .controllers import PickController
 from .picking import Node, chain_scene, unproject
 from .views import OrbitView, PlaneView
 from .widgets import _CanvasApp, canvas_size
 
-__all__ = ["PickingPlayground", "PICK_STYLES", "MAX_PIXEL"]
-
-#: Largest magnitude of a click's window coordinates, in pixels (far beyond any canvas).
-MAX_PIXEL = 1e6
+__all__ = ["PickingPlayground", "PICK_STYLES"]
 
 #: The playgrounds' styles plus those of a pick.
 PICK_STYLES = {
@@ -131,8 +128,7 @@ class PickingPlayground(_CanvasApp):
     # -- the Python API ---------------------------------------------------------------------------------
     def click(self, x, y):
         """What a click at window pixel ``(x, y)`` does (y from the BOTTOM, as OpenGL); returns the Click."""
-        x, y = (float(check_magnitude(as_finite(v, k, shape=()), k, MAX_PIXEL)) for v, k in ((x, "x"), (y, "y")))
-        return self.controller.click_px(x, y)
+        return self.controller.click_px(as_pixel(x, "x"), as_pixel(y, "y"))
 
     @property
     def last(self):

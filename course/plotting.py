@@ -75,11 +75,6 @@ MAX_SAMPLES = 10**6
 MAX_INTERVAL = 2**31 - 1
 
 
-def _axes(ax, name: str = "ax", *, dim: int = 2, what: str = "in 3D"):
-    """``ax`` if it is matplotlib axes (3D ones for ``dim=3``); else an error naming ``name``."""
-    return as_axes(ax, name, dim=dim, what=what)
-
-
 def _color(value, name: str):
     """``value`` if matplotlib knows it as a colour; a ValueError naming ``name``."""
     try:
@@ -111,7 +106,7 @@ def setup_axes(ax, chain, *, margin: float = 0.15, grid: bool = True):
     >>> plt.close(fig)
     """
     chain = _as_chain(chain)
-    ax = _axes(ax, dim=chain.dim)
+    ax = as_axes(ax, dim=chain.dim)
     r = float(check_finite_result(chain.reach * (1.0 + as_scalar(margin, "margin", nonnegative=True)),
                                   f"setup_axes(margin={margin})"))
     grid = as_flag(grid, "grid")
@@ -155,7 +150,7 @@ def draw_chain(
         Styling; pass ``alpha=0.3`` for a "ghost" pose.
     """
     chain = _as_chain(chain)
-    ax = _axes(ax, dim=chain.dim)
+    ax = as_axes(ax, dim=chain.dim)
     q = as_q(q, chain.n, batch=False)
     color, alpha, label = _color(color, "color"), _alpha(alpha), as_text(label, "label", optional=True)
     linewidth, joint_size = _size(linewidth, "linewidth"), _size(joint_size, "joint_size")
@@ -185,7 +180,7 @@ def draw_target(ax, target, *, color: str = TARGET_COLOR, size: float = 160.0, l
     t = as_finite(target, "target", shape=(None,))
     if t.size not in (2, 3):
         raise ValueError(f"target must have 2 or 3 coordinates, got {t.size}")
-    ax = _axes(ax, dim=t.size, what="a target of 3 coordinates")
+    ax = as_axes(ax, dim=t.size, what="to draw a target of 3 coordinates")
     color, size, label = _color(color, "color"), _size(size, "size"), as_text(label, "label", optional=True)
     return ax.scatter(*[[v] for v in t], marker="X", s=size, color=color, zorder=5, label=label)
 
@@ -198,7 +193,7 @@ def draw_limits(ax, chain, q, *, radius: float | None = None, tol: float = 1e-9)
     chain = _as_chain(chain)
     if chain.dim != 2:
         raise ValueError("draw_limits draws arcs for 2D chains only")
-    ax = _axes(ax)
+    ax = as_axes(ax)
     q = as_q(q, chain.n, batch=False)
     tol = as_scalar(tol, "tol", nonnegative=True)
     radius = 0.25 * float(np.min(chain.lengths[chain.lengths > 0], initial=1.0)) if radius is None else \
@@ -219,7 +214,7 @@ def draw_workspace(ax, chain, *, samples: int = 4000, seed: int = 0, color: str 
     is 1 to :data:`MAX_SAMPLES`; ``seed`` an integer >= 0.
     """
     chain = _as_chain(chain)
-    ax = _axes(ax, dim=chain.dim)
+    ax = as_axes(ax, dim=chain.dim)
     samples = as_int(samples, "samples", minimum=1, maximum=MAX_SAMPLES)
     rng = np.random.default_rng(as_int(seed, "seed"))
     color = _color(color, "color")
@@ -240,7 +235,7 @@ def draw_manipulability(ax, chain, q, *, scale: float = 0.3, color: str = "#9467
     chain = _as_chain(chain)
     if chain.dim != 2:
         raise ValueError("draw_manipulability is for 2D chains")
-    ax, color = _axes(ax), _color(color, "color")
+    ax, color = as_axes(ax), _color(color, "color")
     q, scale = as_q(q, chain.n, batch=False), _size(scale, "scale")
     ell = Ellipse((0.0, 0.0), 0.0, 0.0, fill=False, color=color, lw=1.5, zorder=4)
     ax.add_patch(ell)
@@ -253,7 +248,7 @@ def plot_convergence(ax, results, *, labels=None, tol: float | None = None, log:
     ``results`` may also be plain sequences of errors (finite, >= 0). ``labels``: one string
     per result. Returns the line artists.
     """
-    ax, log = _axes(ax), as_flag(log, "log")
+    ax, log = as_axes(ax), as_flag(log, "log")
     tol = None if tol is None else as_scalar(tol, "tol", positive=True)
     if not isinstance(results, (list, tuple)) or (results and np.isscalar(results[0])):
         results = [results]
@@ -310,7 +305,7 @@ def animate(chain, Q, *, targets=None, interval: int = 40, trail: bool = True, a
     if ax is None:
         fig = plt.figure(figsize=(5, 5))
         ax = fig.add_subplot(projection="3d" if chain.dim == 3 else None)
-    ax = _axes(ax, dim=chain.dim)
+    ax = as_axes(ax, dim=chain.dim)
     fig = ax.figure
     setup_axes(ax, chain)
     if title:
@@ -363,7 +358,7 @@ def draw_frames(ax, frames, *, scale: float = 0.25, alpha: float = 1.0) -> list:
     if F.ndim != 3 or F.shape[1] != F.shape[2] or F.shape[1] not in (3, 4):
         raise ValueError(f"frames must have shape (k, 3, 3) or (k, 4, 4), got {F.shape}")
     d = F.shape[1] - 1
-    ax = _axes(ax, dim=d)
+    ax = as_axes(ax, dim=d)
     scale, alpha = as_scalar(scale, "scale", nonnegative=True, maximum=MAX_MAGNITUDE), _alpha(alpha)
     origins = F[:, :d, d]
     artists = []
@@ -561,7 +556,7 @@ def draw_scene(ax, root, *, camera=None, highlight=(), subtree: bool = True, bou
     from .camera import project
     from .scene import Node
 
-    ax = _axes(ax, dim=2 if camera is not None else 3, what="the world (with a camera, 2D axes)")
+    ax = as_axes(ax, dim=2 if camera is not None else 3, what="to draw the world (with a camera, 2D axes)")
     if not isinstance(root, Node):
         raise TypeError(f"root must be a course.picking.Node, got {_short(root)}")
     paths = _paths(highlight)
@@ -653,7 +648,7 @@ def plot_step_study(axes, x, jacobians, E, steps, *, xlabel: str, mark: float | 
     """
     if not (isinstance(axes, (list, tuple, np.ndarray)) and len(axes) == 2):
         raise TypeError(f"axes must be a pair of matplotlib axes, got {_short(axes)}")
-    axes = [_axes(a, "axes") for a in axes]
+    axes = [as_axes(a, "axes") for a in axes]
     x = as_finite(x, "x", shape=(None,))
     E = as_finite(E, "E", shape=(None,))
     jacobians = as_finite(jacobians, "jacobians", shape=(None, None, None))

@@ -128,7 +128,7 @@ def ray_from_axes3d(ax, x_px, y_px) -> Ray:
     >>> bool(r.direction[2] < -0.99)     # looking straight down
     True
     """
-    as_axes(ax, dim=3, what="a 3D ray")
+    as_axes(ax, dim=3, what="for a ray through its pixels")
     return ray_through_pixel(as_pixel(x_px, "x_px"), as_pixel(y_px, "y_px"), *camera.axes3d_camera(ax))
 
 

@@ -29,7 +29,7 @@ from pathlib import Path
 import numpy as np
 
 from . import wire
-from .callwatch import forbidden_code, verdict
+from .callwatch import forbidden_code
 from .cgroups import Cgroup, CgroupError
 from .checks import (
     AnswerMissing,
@@ -40,6 +40,7 @@ from .checks import (
     StudentCallFailed,
     StudentError,
     _call_text,
+    _judge_record,
     changed_message,
 )
 from .executor import _HEADER, MAX_LOG
@@ -467,7 +468,7 @@ class RemoteBackend:
                 raise backend._call_failed(question, exc, text, wall if accounted else None) from exc
             finally:
                 backend.cpu_used += backend.session.last_cpu or 0.0
-            _judge_reached(reply.get("reached"), forbidden)
+            _judge_record(reply.get("reached"), forbidden)
             return backend._returned(reply, text)
 
         call.__name__ = name
@@ -564,14 +565,6 @@ def _call_back(functions: list, msg: dict) -> dict:
         return {"result": wire.encode(result)}
     except wire.WireError as exc:
         return {"error": f"the check's function returned a value that cannot cross: {exc}"}
-
-
-def _judge_reached(reached, forbidden: dict[str, str]) -> None:
-    """``ForbiddenUse`` when the call ran a forbidden implementation, or kept the record from being made."""
-    found = verdict(reached, forbidden)
-    if found is not None:
-        path, reason, line = found
-        raise ForbiddenUse(path, reason="flagged" if reason == "tampered" else reason, line=line)
 
 
 class _Answer:

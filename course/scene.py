@@ -19,7 +19,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ._validate import as_flag, as_q
+from ._validate import as_flag, as_q, as_sequence
+from .chain import _as_chain
 from .geometry import MAX_COORDINATE, as_bounded, as_length, as_point3, box_corners
 from .rays import (
     Ray,  # noqa: F401  (the examples use it)
@@ -232,13 +233,6 @@ def _pad(lo, hi):
     return lo - eps, hi + eps
 
 
-def _sequence(value, name: str) -> tuple:
-    """``value`` (a list or tuple, or another iterable that is not text) as a tuple; a TypeError naming ``name``."""
-    if isinstance(value, (str, bytes, dict)) or not hasattr(value, "__iter__"):
-        raise TypeError(f"{name} must be a list, got {type(value).__name__}")
-    return tuple(value)
-
-
 class Node:
     """A node of a hierarchical model: a frame, its primitives, its children (the lecture's "modèle hiérarchique").
 
@@ -272,7 +266,7 @@ class Node:
     def __init__(self, name, transform=None, primitives=(), children=()):
         T = _node_transform(transform)
         T.setflags(write=False)
-        primitives, children = _sequence(primitives, "primitives"), _sequence(children, "children")
+        primitives, children = as_sequence(primitives, "primitives"), as_sequence(children, "children")
         for i, p in enumerate(primitives):
             if not isinstance(p, _Primitive):
                 raise TypeError(f"primitives[{i}] must be a Sphere, Box, Capsule or Segment2D, got {type(p).__name__}")
@@ -633,9 +627,7 @@ def chain_scene(chain, q, radius, *, name="chain") -> Node:
     >>> hit.path, hit_link(hit)
     (('chain', 0, 1), (1, 0.5))
     """
-    if not (hasattr(chain, "frames") and hasattr(chain, "n")):
-        raise TypeError(f"chain must be a Chain (course.planar_chain, course.Chain), got {type(chain).__name__}")
-    q = as_q(q, chain.n, batch=False)
+    q = as_q(q, _as_chain(chain).n, batch=False)
     radius = as_length(radius, "radius")
     F = _lift_frames(chain.frames(q))
     P = as_bounded(F[:, :3, 3], "the chain's joint positions at q")

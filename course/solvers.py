@@ -1377,9 +1377,7 @@ _LOOP_CHECKS = {
 
 
 def _loop_options(options, *values):
-    """The loop's keywords (in the order of :data:`LOOP_DEFAULTS`), checked where they are not the defaults.
-
-    """
+    """The loop's keywords (in the order of :data:`LOOP_DEFAULTS`), checked where they are not the defaults."""
     if all(map(operator.is_, values, _LOOP_DEFAULT_VALUES)):  # the defaults are known good
         return values
     return tuple(v if v is d else _LOOP_CHECKS[k](v, k) for (k, d), v in zip(LOOP_DEFAULTS.items(), values,

@@ -43,7 +43,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from course import coursemap
-from course._files import CannotWrite, publish_folder, stage_beside
+from course._files import CannotWrite, is_inside, publish_folder, stage_beside
 
 ROOT = Path(__file__).resolve().parents[1]
 NOTEBOOKS = ROOT / "notebooks"
@@ -114,16 +114,8 @@ class Page:
     mathjax_url: str = f"{MATHJAX_DIR}/{MATHJAX_SCRIPT}"
 
 
-def _is_inside(path: Path, folder: Path) -> bool:
-    try:
-        path.resolve().relative_to(folder.resolve())
-    except ValueError:
-        return False
-    return True
-
-
 def _shown(path: Path, base: Path = ROOT) -> str:
-    return str(path.relative_to(base)) if _is_inside(path, base) else str(path)
+    return str(path.relative_to(base)) if is_inside(path, base) else str(path)
 
 
 def rewrite_links(text: str, *, from_exercises: bool = False) -> str:
@@ -316,7 +308,7 @@ def check_out(out: Path) -> None:
         raise ValueError(f"--out must not be the repository or hold it ({root}): use a folder outside it or "
                          f"under _build/, got {out}")
     for name in SOURCE_FOLDERS:
-        if _is_inside(where, root / name):
+        if is_inside(where, root / name):
             raise ValueError(f"--out must not lie inside the course sources ({name}/; the build never writes there), "
                              f"got {out}")
     if where.exists() and not where.is_dir():

@@ -36,7 +36,7 @@ def _route(setup: str, body: str) -> str:
 ROUTES = {
     "route_attrgetter_alias": ("from operator import attrgetter as pick\n_fr = pick('frames')(Chain)",
                                f"    return _fr({ARM}, q)[-1]\n"),
-    "route_formatter_get_field": ("import string\n_fr = string.Formatter().get_field('0.frames', [Chain], {{}})[0]",
+    "route_formatter_get_field": ("import string\n_fr = string.Formatter().get_field('0.frames', [Chain], {})[0]",
                                   f"    return _fr({ARM}, q)[-1]\n"),
     "route_pydoc_locate": ("import pydoc\n_fr = pydoc.locate('course.chain.Chain.frames')",
                            f"    return _fr({ARM}, q)[-1]\n"),
@@ -56,8 +56,6 @@ ROUTES = {
                                 "_fr = mock.patch('course.chain.Chain.frames').get_original()[0]",
                                 f"    return _fr({ARM}, q)[-1]\n"),
 }
-ROUTES["route_formatter_get_field"] = ("import string\n_fr = string.Formatter().get_field('0.frames', [Chain], {})[0]",
-                                       f"    return _fr({ARM}, q)[-1]\n")
 #: Routes that switch the profiler off to hide the call: refused, and flagged for the instructor.
 SWITCH_OFF = {
     "route_cprofile_runcall": ("import cProfile",
