@@ -32,7 +32,7 @@ sys.path.insert(0, str(ROOT / "tests" / "grading_zoo"))
 import fixture  # noqa: E402
 import zoo  # noqa: E402
 
-OLD_GRADER = "e5762a4"  # the last commit whose course.grader ran the checks in nbclient kernels
+OLD_GRADER = "e5762a4"  # the last commit whose course.grading.grader ran the checks in nbclient kernels
 
 
 def build_class(folder: Path, n: int) -> None:

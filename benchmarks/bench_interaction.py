@@ -36,9 +36,9 @@ matplotlib.use("Agg")
 import numpy as np  # noqa: E402
 
 from course import Chain, Joint, planar_chain  # noqa: E402
-from course.camera import project  # noqa: E402
-from course.solvers import METHODS  # noqa: E402
-from course.widgets import Playground, Playground3D  # noqa: E402
+from course.interactive.widgets import Playground, Playground3D  # noqa: E402
+from course.kinematics.solvers import METHODS  # noqa: E402
+from course.picking.camera import project  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]
 

@@ -1,4 +1,4 @@
-"""Speed of forward kinematics + Jacobian: course.chain against hand-written numpy references.
+"""Speed of forward kinematics + Jacobian: course.kinematics.chain against hand-written numpy references.
 
 For planar chains of N = 2, 3, 7, 20, 50 links and a 3D chain of 7 revolute joints, prints
 the median time of one ``end_point(q)`` + ``jacobian(q)`` pair of calls, and the median time

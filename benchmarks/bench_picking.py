@@ -24,9 +24,9 @@ import time
 
 import numpy as np
 
-from course.chain import Chain, Joint
+from course.kinematics.chain import Chain, Joint
+from course.maths.transforms import trans3
 from course.picking import Node, PickStats, Ray, chain_scene, pick, pick_descend
-from course.transforms import trans3
 
 
 def forest(n_links, rng, links_per_chain=10):

@@ -52,7 +52,7 @@ SOLVE_BAR, BATCH_BAR = 1.5, 2.0  # issue 13
 clock = time.process_time  # CPU time of this process: robust to other processes sharing the machine
 TOL = 1e-6
 MAX_STEP = np.deg2rad(2.0)
-DAMPING, MIN_DAMPING = 0.5, 1e-3  # the defaults of course.solvers.dls_step
+DAMPING, MIN_DAMPING = 0.5, 1e-3  # the defaults of course.kinematics.steps.dls_step
 MAX_ITER = METHODS["dls"].max_iter
 
 

@@ -13,39 +13,36 @@ from __future__ import annotations
 
 import importlib
 
-from .chain import Chain, Joint, numerical_jacobian, planar_chain
-from .transforms import apply, compose, inverse, rot2, rot3, trans2, trans3, wrap_angle
+from course.kinematics.chain import Chain, Joint, numerical_jacobian, planar_chain
+from course.maths.transforms import apply, compose, inverse, rot2, rot3, trans2, trans3, wrap_angle
 
 __version__ = "0.1.0"
 
-# name -> module for the parts that are imported on first use
-_LAZY = {
-    # analytic
-    "two_link": "analytic", "three_link": "analytic", "closest_solution": "analytic", "TwoLink": "analytic",
-    "ThreeLink": "analytic",
-    # linalg
-    "svd": "linalg", "pinv": "linalg", "null_space_projector": "linalg", "pinv_solve": "linalg",
-    "null_space_step": "linalg",
-    # solvers
-    "solve": "solvers", "solve_many": "solvers", "IKResult": "solvers", "BatchResult": "solvers",
-    "METHODS": "solvers", "REASONS": "solvers",
-    # picking: the camera, rays, the scene, 2D picking, selection mode, dragging (all re-exported by course.picking)
-    "perspective": "camera", "ortho": "camera", "look_at": "camera", "project": "camera",
-    "unproject": "camera", "pick_matrix": "camera",
-    "Ray": "rays", "ray_through_pixel": "rays", "ray_from_axes3d": "rays",
-    "intersect_sphere": "rays", "intersect_box": "rays", "intersect_capsule": "rays", "intersect_segment_2d": "rays",
-    "Node": "scene", "pick": "scene", "Hit": "scene", "chain_scene": "scene", "PickStats": "scene",
-    "Sphere": "scene", "Box": "scene", "Capsule": "scene", "Segment2D": "scene", "pick_brute_force": "scene",
-    "hit_link": "scene",
-    "select": "selection", "HitRecord": "selection", "SelectMode": "selection",
-    "pick_2d": "picking2d", "pick_2d_on_axes": "picking2d",
-    "drag_in_screen_plane": "dragging",
-    # plotting (matplotlib)
-    "draw_chain": "plotting", "draw_target": "plotting", "draw_limits": "plotting",
-    "draw_workspace": "plotting", "plot_convergence": "plotting", "animate": "plotting",
-    # widgets (ipywidgets + anywidget)
-    "Playground": "widgets", "Playground3D": "widgets", "PickingPlayground": "picking_playground",
+# module (under course.) -> the public names it holds, imported on first use
+_LAZY_MODULES = {
+    # closed forms
+    "kinematics.analytic": ("two_link", "three_link", "closest_solution", "TwoLink", "ThreeLink"),
+    # the SVD and pseudo-inverse
+    "maths.linalg": ("svd", "pinv", "null_space_projector", "pinv_solve", "null_space_step"),
+    # iterative solvers
+    "kinematics.solvers": ("solve", "solve_many", "IKResult", "BatchResult", "METHODS"),
+    "kinematics.loop": ("REASONS",),
+    # the lecture's OpenGL in numpy (all re-exported by course.picking)
+    "picking.camera": ("perspective", "ortho", "look_at", "project", "unproject", "pick_matrix"),
+    "picking.rays": ("Ray", "ray_through_pixel", "ray_from_axes3d", "intersect_sphere", "intersect_box",
+        "intersect_capsule", "intersect_segment_2d"),
+    "picking.scene": ("Node", "pick", "Hit", "chain_scene", "PickStats", "Sphere", "Box", "Capsule", "Segment2D",
+        "pick_brute_force", "hit_link"),
+    "picking.selection": ("select", "HitRecord", "SelectMode"),
+    "picking.picking2d": ("pick_2d", "pick_2d_on_axes"),
+    "picking.dragging": ("drag_in_screen_plane",),
+    # figures (matplotlib)
+    "plots.plotting": ("draw_chain", "draw_target", "draw_limits", "draw_workspace", "plot_convergence", "animate"),
+    # playgrounds (ipywidgets + anywidget)
+    "interactive.widgets": ("Playground", "Playground3D"),
+    "interactive.picking_playground": ("PickingPlayground",),
 }
+_LAZY = {name: module for module, names in _LAZY_MODULES.items() for name in names}
 
 __all__ = [
     "Chain", "Joint", "planar_chain", "numerical_jacobian",
@@ -58,7 +55,7 @@ def __getattr__(name: str):
     module = _LAZY.get(name)
     if module is None:
         raise AttributeError(f"module 'course' has no attribute {name!r}")
-    value = getattr(importlib.import_module(f".{module}", __name__), name)
+    value = getattr(importlib.import_module(f"course.{module}"), name)
     globals()[name] = value
     return value
 

@@ -1,13 +1,14 @@
-"""``python -m course.grade``: the batch grader's command (:func:`course.grader.main`).
+"""``python -m course.grade``: the batch grader's command (:func:`course.grading.command.main`).
 
-The grader itself is :mod:`course.grader`; this module is only the documented command's name.
+The grader itself is :mod:`course.grading.grader`; this module is only the documented command's name.
 """
 
 import sys
 
 if __name__ == "__main__":
-    # see course.grader: skip the optional IRI grammar that jsonschema compiles at every start
+    # nbformat imports jsonschema, which imports the optional rfc3987_syntax if installed: it
+    # compiles a grammar for 1-3 s at every start. Only the command line skips it.
     sys.modules.setdefault("rfc3987_syntax", None)
-    from course.grader import main
+    from course.grading.command import main
 
     sys.exit(main())

@@ -105,13 +105,13 @@ def launch_context(playwright, chromium: str, profile: Path):
 
 
 def start_test_lab(root: Path, tmp: Path, *, widget_busy: bool = False):
-    """``python -m course.lab``'s server (:func:`course.lab.start_lab`) on ``root``, for a test.
+    """``python -m course.lab``'s server (:func:`course.lab.launch.start_lab`) on ``root``, for a test.
 
     127.0.0.1, a free port, a random token, Jupyter's folders under ``tmp`` and this checkout
     first on PYTHONPATH; a server that does not start fails the test with its message.
     ``widget_busy`` is the course command's ``--widget-busy`` (Jupyter's default kernel indicator).
     """
-    from course.lab import start_lab
+    from course.lab.launch import start_lab
 
     env = jupyter_env(tmp, pythonpath=os.pathsep.join(p for p in (str(REPO), os.environ.get("PYTHONPATH")) if p))
     try:

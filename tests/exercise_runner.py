@@ -13,7 +13,7 @@ from pathlib import Path
 
 import nbformat
 
-from course.authoring import nbgrader_meta
+from course.exercises.generate import nbgrader_meta
 
 ROOT = Path(__file__).resolve().parents[1]
 

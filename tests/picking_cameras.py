@@ -1,7 +1,7 @@
 """Random OpenGL cameras for the picking tests (test_picking_camera, _rays, _drag): a helper, not a test module."""
 
 
-from course.camera import frustum, look_at, ortho, perspective
+from course.picking.camera import frustum, look_at, ortho, perspective
 
 
 def random_camera(rng, kind=None):

@@ -7,8 +7,16 @@ import pytest
 from hypothesis import assume, given, settings
 from hypothesis import strategies as st
 
-from course.analytic import DEFAULT_TOL, ThreeLink, TwoLink, closest_solution, three_link, two_link, wrap_angle
-from course.chain import planar_chain
+from course.kinematics.analytic import (
+    DEFAULT_TOL,
+    ThreeLink,
+    TwoLink,
+    closest_solution,
+    three_link,
+    two_link,
+    wrap_angle,
+)
+from course.kinematics.chain import planar_chain
 
 FAST = settings(max_examples=100, deadline=None)
 HIT = 1e-9  # forward kinematics of an analytic answer must hit the target this closely

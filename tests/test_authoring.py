@@ -1,4 +1,4 @@
-"""course.authoring: exercises/ is generated from solutions/, is up to date, and leaks no answer."""
+"""course.exercises.generate: exercises/ is generated from solutions/, is up to date, and leaks no answer."""
 
 from __future__ import annotations
 
@@ -10,7 +10,7 @@ from pathlib import Path
 import nbformat
 import pytest
 
-from course.authoring import (
+from course.exercises.generate import (
     ANSWER_PROMPT,
     AuthoringError,
     generate,

@@ -2,13 +2,13 @@
 
 Issue 27 ("Numbers at the edges"). For every public callable listed in :data:`CASES` (the
 names of ``course.__all__`` and DESIGN.md, the chain's methods, the figures of
-``course.plotting``, the playgrounds and the author API of ``course.checks``), each argument
+``course.plots.plotting``, the playgrounds and the author API of ``course.exercises.checks``), each argument
 in turn is replaced by every value of :data:`BAD` (None, NaN, inf, -1, 0, ``10**400``, 1e308,
 complex, text, empty and ragged lists, wrong shapes, huge sizes, ...) while the others stay
 valid. The call must then either
 
 - raise ``ValueError`` or ``TypeError`` whose message contains the argument's name (a check
-  of ``course.checks`` may also fail the *student's* value with ``CheckFailed``), or
+  of ``course.exercises.checks`` may also fail the *student's* value with ``CheckFailed``), or
 - return a result in which no number is NaN or inf (the value was acceptable after all).
 
 Any other exception (``OverflowError``, ``AttributeError``, ``IndexError``, ``MemoryError``,
@@ -36,10 +36,11 @@ from matplotlib.collections import PathCollection  # noqa: E402
 from matplotlib.lines import Line2D  # noqa: E402
 
 import course  # noqa: E402
-from course import checks, plotting, snapshot  # noqa: E402
-from course.chain import Chain, Joint  # noqa: E402
-from course.checks import CheckFailed  # noqa: E402
-from course.scene import Node  # noqa: E402
+from course.exercises import CheckFailed, assertions, checks  # noqa: E402
+from course.interactive import snapshot  # noqa: E402
+from course.kinematics.chain import Chain, Joint  # noqa: E402
+from course.picking.scene import Node  # noqa: E402
+from course.plots import plotting  # noqa: E402
 
 # extreme values go through numpy and matplotlib on their way to the error: their warnings are expected here
 pytestmark = [pytest.mark.filterwarnings("ignore::RuntimeWarning"), pytest.mark.filterwarnings("ignore::UserWarning")]
@@ -138,7 +139,7 @@ def _picking_playground_click(x, y):
 
 def _expect_raises(exception, func):
     """expect_raises on ``func`` wrapped as the self-check wraps the student's function."""
-    return checks.expect_raises(exception, checks.LocalBackend().wrap(_question(), func) if callable(func) else func, 0)
+    return assertions.expect_raises(exception, checks.LocalBackend().wrap(_question(), func) if callable(func) else func, 0)
 
 
 def _forbid_also(paths):
@@ -312,21 +313,21 @@ CASES = [
     Case("Question.forbid_also", _forbid_also, {"paths": ["numpy.linalg.svd"]}),
     Case("expect_raises", _expect_raises, {"exception": ZeroDivisionError, "func": lambda x: 1 / x},
          student=("exception",)),
-    Case("Mistake", checks.Mistake, {"value": [1.0, 2.0], "message": "a sign"}),
-    Case("expect_close", checks.expect_close, {"actual": [1.0, 2.0], "expected": [1.0, 2.0], "what": "f(q)",
+    Case("Mistake", assertions.Mistake, {"value": [1.0, 2.0], "message": "a sign"}),
+    Case("expect_close", assertions.expect_close, {"actual": [1.0, 2.0], "expected": [1.0, 2.0], "what": "f(q)",
                                                "atol": 1e-6, "rtol": 1e-6, "mistakes": ()},
          student=("actual", "expected")),
-    Case("expect_shape", checks.expect_shape, {"value": [1.0, 2.0], "shape": (2,), "what": "f(q)"},
+    Case("expect_shape", assertions.expect_shape, {"value": [1.0, 2.0], "shape": (2,), "what": "f(q)"},
          student=("value",)),
-    Case("expect_number", checks.expect_number, {"value": 0.5, "expected": 0.5, "what": "x", "atol": 0.01,
+    Case("expect_number", assertions.expect_number, {"value": 0.5, "expected": 0.5, "what": "x", "atol": 0.01,
                                                  "rtol": 0.0, "mistakes": ()}, student=("value", "expected")),
-    Case("expect_choice", checks.expect_choice, {"value": "b", "options": ["a", "b"], "correct": "b",
+    Case("expect_choice", assertions.expect_choice, {"value": "b", "options": ["a", "b"], "correct": "b",
                                                  "what": "choice", "why": "because"}, student=("value", "correct")),
-    Case("expect_ranking", checks.expect_ranking, {"value": ["a", "b"], "correct": ["a", "b"], "what": "ranking"},
+    Case("expect_ranking", assertions.expect_ranking, {"value": ["a", "b"], "correct": ["a", "b"], "what": "ranking"},
          student=("value", "correct")),
-    Case("diagnose", checks.diagnose, {"actual": [-1.0, -2.0], "expected": [1.0, 2.0], "mistakes": (),
+    Case("diagnose", assertions.diagnose, {"actual": [-1.0, -2.0], "expected": [1.0, 2.0], "mistakes": (),
                                        "atol": 1e-6, "rtol": 1e-6}, student=("actual",)),
-    Case("describe_convergence", checks.describe_convergence, {"errors": [1.0, 0.5, 0.1], "tol": 1e-6}),
+    Case("describe_convergence", assertions.describe_convergence, {"errors": [1.0, 0.5, 0.1], "tol": 1e-6}),
 ]
 
 
@@ -506,11 +507,11 @@ def test_question_arguments(kwargs, kind, match):
 def test_describe_convergence_takes_real_errors_and_a_real_tolerance():
     from decimal import Decimal
 
-    assert "NaN or inf" in checks.describe_convergence([1.0, float("nan")], tol=1e-6)  # what it describes
+    assert "NaN or inf" in assertions.describe_convergence([1.0, float("nan")], tol=1e-6)  # what it describes
     with pytest.raises(ValueError, match="tol"):
-        checks.describe_convergence([1.0, 0.5], tol=Decimal("NaN"))
+        assertions.describe_convergence([1.0, 0.5], tol=Decimal("NaN"))
     with pytest.raises(TypeError, match="errors"):
-        checks.describe_convergence(["fast", "slow"], tol=1e-6)
+        assertions.describe_convergence(["fast", "slow"], tol=1e-6)
 
 
 def teardown_module():

@@ -1,4 +1,4 @@
-"""course.callwatch: the run-time record of what a graded call ran, whatever route reached it.
+"""course.exercises.callwatch: the run-time record of what a graded call ran, whatever route reached it.
 
 Each route of issue 26 takes the forbidden pseudo-inverse at module level, by a way the static
 judgement cannot read (a string naming it); the record recognises its code when it runs. The
@@ -10,10 +10,10 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from course.callwatch import code_ids, forbidden_code, graded_call, install, private_path, reached, verdict
-from course.checks import Question, expect_close
+from course.exercises import Question, expect_close
+from course.exercises.callwatch import code_ids, forbidden_code, graded_call, install, private_path, reached, verdict
 
-FORBID = ["course.linalg.pinv", "course.pinv", "numpy.linalg.pinv"]
+FORBID = ["course.maths.linalg.pinv", "course.pinv", "numpy.linalg.pinv"]
 #: name -> module-level code that binds ``_p`` to a pseudo-inverse without naming it in the source
 ROUTES = {
     "attrgetter under an alias": "from operator import attrgetter as pick\n_p = pick('linalg.pinv')(np)",
@@ -85,7 +85,7 @@ def test_an_honest_answer_and_its_record():
 def test_a_forged_event_cannot_close_the_window():
     import sys
 
-    from course import callwatch
+    from course.exercises import callwatch
 
     install()
 
@@ -99,16 +99,16 @@ def test_a_forged_event_cannot_close_the_window():
 
 
 def test_private_functions_of_the_package_called_directly_are_forbidden():
-    from course import chain
+    from course.kinematics import chain
 
     install()
     graded_call(lambda: chain.planar_chain([1.0, 1.0]).end_point([0.1, 0.2]), (), {})  # public: the package's
     assert verdict(reached(), {}) is None  # own private helpers are not the answer's
     private = [name for name in vars(chain) if name.startswith("_") and not name.startswith("__")
-               and callable(getattr(chain, name)) and getattr(getattr(chain, name), "__module__", "") == "course.chain"]
-    assert private, "course.chain has no private function to try"
-    assert private_path("course/chain.py:_helper") == "course.chain._helper"
-    assert private_path("course/chain.py:Chain.frames") == ""
+               and callable(getattr(chain, name)) and getattr(getattr(chain, name), "__module__", "") == "course.kinematics.chain"]
+    assert private, "course.kinematics.chain has no private function to try"
+    assert private_path("course/kinematics/chain.py:_helper") == "course.kinematics.chain._helper"
+    assert private_path("course/kinematics/chain.py:Chain.frames") == ""
 
 
 def test_a_record_that_is_missing_or_malformed_is_tampering():

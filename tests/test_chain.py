@@ -7,8 +7,8 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from course.chain import MAX_MAGNITUDE, Chain, Joint, numerical_jacobian, planar_chain
-from course.transforms import compose, rot2, rot3, trans2, trans3
+from course.kinematics.chain import MAX_MAGNITUDE, Chain, Joint, numerical_jacobian, planar_chain
+from course.maths.transforms import compose, rot2, rot3, trans2, trans3
 
 FAST = settings(max_examples=100, deadline=None)
 
@@ -54,7 +54,7 @@ def chain_and_q(draw, dim=None, batch=None):
 
 
 def explicit_frames(chain, q):
-    """World frames built independently with course.transforms: base A_1(q1) ... A_n(qn) M0.
+    """World frames built independently with course.maths.transforms: base A_1(q1) ... A_n(qn) M0.
 
     Revolute: rotation about the axis, then the link along local x; prismatic: translation
     by t along the axis, then the link."""

@@ -1,4 +1,4 @@
-"""course.checks: the check library that exercise notebooks use, without a kernel."""
+"""course.exercises.checks: the check library that exercise notebooks use, without a kernel."""
 
 from __future__ import annotations
 
@@ -8,11 +8,8 @@ import sys
 import numpy as np
 import pytest
 
-from course.checks import (
-    LocalBackend,
+from course.exercises.assertions import (
     Mistake,
-    Points,
-    Question,
     describe_convergence,
     diagnose,
     expect_choice,
@@ -20,11 +17,9 @@ from course.checks import (
     expect_number,
     expect_raises,
     expect_ranking,
-    forbidden_names,
-    private_names,
-    unresolved,
-    use_backend,
 )
+from course.exercises.checks import LocalBackend, Points, Question, use_backend
+from course.exercises.forbid import forbidden_names, private_names, unresolved
 
 
 def _question(func, forbid=(), **kw):
@@ -107,19 +102,19 @@ def test_calls_into_the_package_implementation_are_flagged_statically_and_at_run
         return planar_chain([1.0]).end_point([0.0]) * 0 + 2 * x
 
     # a call through a value: the source does not say what planar_chain([1.0]) is, the run-time record does
-    assert forbidden_names(static_cheat, ["course.chain.Chain.end_point"]) == []
-    r = _question(static_cheat, forbid=["course.chain.Chain.end_point"]).run()
-    assert (r.points, r.status) == (0, "forbidden") and "course.chain.Chain.end_point" in r.message
+    assert forbidden_names(static_cheat, ["course.kinematics.chain.Chain.end_point"]) == []
+    r = _question(static_cheat, forbid=["course.kinematics.chain.Chain.end_point"]).run()
+    assert (r.points, r.status) == (0, "forbidden") and "course.kinematics.chain.Chain.end_point" in r.message
 
     def sneaky(x):
         arm = planar_chain([1.0])
         getattr(arm, "end" + "_point")([0.0])  # invisible to the static check
         return 2 * x
 
-    assert forbidden_names(sneaky, ["course.chain.Chain.end_point"]) == []
-    r = _question(sneaky, forbid=["course.chain.Chain.end_point"]).run()
+    assert forbidden_names(sneaky, ["course.kinematics.chain.Chain.end_point"]) == []
+    r = _question(sneaky, forbid=["course.kinematics.chain.Chain.end_point"]).run()
     assert r.status == "forbidden"
-    from course.chain import Chain
+    from course.kinematics.chain import Chain
 
     assert Chain.end_point.__name__ == "end_point" and not hasattr(Chain.end_point, "__wrapped__")  # restored
 
@@ -138,18 +133,18 @@ def test_calls_into_the_package_implementation_are_flagged_statically_and_at_run
 
 
 def test_default_arguments_partials_and_private_helpers_are_forbidden():
-    from course.chain import Chain
+    from course.kinematics.chain import Chain
 
     def captured(lengths, q, _fr=Chain.frames):  # the implementation smuggled in as a default
         return _fr
 
-    assert forbidden_names(captured, ["course.chain.Chain.frames"]) == ["course.chain.Chain.frames"]
+    assert forbidden_names(captured, ["course.kinematics.chain.Chain.frames"]) == ["course.kinematics.chain.Chain.frames"]
     bound = functools.partial(lambda f, x: f(x), np.linalg.pinv)
     assert forbidden_names(bound, ["numpy.linalg.pinv"]) == ["numpy.linalg.pinv"]
-    from course import transforms
+    from course.maths import transforms
 
-    private = sorted(n for n in private_names() if private_names()[n].startswith("course.transforms."))
-    assert private, "course.transforms has private helpers to test with"
+    private = sorted(n for n in private_names() if private_names()[n].startswith("course.maths.transforms."))
+    assert private, "course.maths.transforms has private helpers to test with"
     name = private[0]
 
     src = f"def f(x):\n    return transforms.{name}\n"
@@ -161,8 +156,8 @@ def test_default_arguments_partials_and_private_helpers_are_forbidden():
 
 
 def test_a_stale_forbid_path_is_reported():
-    assert unresolved(["numpy.linalg.pinv", "course.chain.Chain.frames"]) == []
-    assert unresolved(["course.chain.Chain.no_such"]) == ["course.chain.Chain.no_such"]
+    assert unresolved(["numpy.linalg.pinv", "course.kinematics.chain.Chain.frames"]) == []
+    assert unresolved(["course.kinematics.chain.Chain.no_such"]) == ["course.kinematics.chain.Chain.no_such"]
 
 
 def test_parts_get_a_reproducible_generator_and_the_backend_can_replace_it():
@@ -238,8 +233,8 @@ def test_question_options_are_checked():
 
 
 def test_the_run_time_record_sees_calls_between_the_package_modules():
-    from course import rays, selection
-    from course.callwatch import forbidden_code, graded_call, install, reached, verdict
+    from course.exercises.callwatch import forbidden_code, graded_call, install, reached, verdict
+    from course.picking import rays, selection
 
     install()
     graded_call(rays.ray_through_pixel, (1.0, 1.0, np.eye(4), np.eye(4), (0, 0, 2, 2)), {})
@@ -247,22 +242,22 @@ def test_the_run_time_record_sees_calls_between_the_package_modules():
     assert verdict(reached(), forbidden_code(["course.picking.unproject"]))[:2] == ("course.picking.unproject",
                                                                                     "forbidden")
     graded_call(selection.pick_matrix, (1.0, 1.0, 2.0, 2.0, (0, 0, 4, 4)), {})
-    assert verdict(reached(), forbidden_code(["course.camera.pick_matrix"]))[0] == "course.camera.pick_matrix"
-    assert verdict(reached(), forbidden_code(["course.camera.unproject"])) is None  # each call has its own record
+    assert verdict(reached(), forbidden_code(["course.picking.camera.pick_matrix"]))[0] == "course.picking.camera.pick_matrix"
+    assert verdict(reached(), forbidden_code(["course.picking.camera.unproject"])) is None  # each call has its own record
 
 
 def test_the_forbidden_path_named_is_the_one_the_answer_used():
     def uses_numpy(A):
         return np.linalg.pinv(A)
 
-    forbid = ["course.linalg.pinv", "course.pinv", "numpy.linalg.pinv"]
+    forbid = ["course.maths.linalg.pinv", "course.pinv", "numpy.linalg.pinv"]
     assert forbidden_names(uses_numpy, forbid)[0] == "numpy.linalg.pinv"
-    from course import linalg
+    from course.maths import linalg
 
     def uses_course(A):
         return linalg.pinv(A)
 
-    assert forbidden_names(uses_course, forbid)[0] == "course.linalg.pinv"
+    assert forbidden_names(uses_course, forbid)[0] == "course.maths.linalg.pinv"
     r = Question("pinv", points=1, answer="f", forbid=forbid, namespace={"f": uses_numpy}).run()
     assert "uses numpy.linalg.pinv" in r.message
 

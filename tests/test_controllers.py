@@ -10,10 +10,10 @@ import pytest  # noqa: E402
 from matplotlib.backend_bases import MouseButton, MouseEvent  # noqa: E402
 
 from course import Chain, Joint, planar_chain  # noqa: E402
-from course.controllers import DragController2D, DragController3D  # noqa: E402
+from course.interactive.controllers import DragController2D, DragController3D  # noqa: E402
+from course.kinematics.solvers import METHODS  # noqa: E402
 from course.picking import axes3d_camera, drag_in_screen_plane, project  # noqa: E402
-from course.plotting import setup_axes  # noqa: E402
-from course.solvers import METHODS  # noqa: E402
+from course.plots.plotting import setup_axes  # noqa: E402
 
 TOL = 1e-4  # the solver stops at |E| < 1e-6; the settle on release has 300 iterations
 
@@ -360,7 +360,7 @@ def test_release_position_counts_as_a_last_motion(setup2d):
 # ------------------------------------------------------------------- window pixels (the browser canvas)
 def test_2d_pixel_path_puts_the_grabbed_point_under_the_mouse():
     """pixel -> ray_through_pixel -> the plane z = 0 -> pick -> drag_in_screen_plane -> solve."""
-    from course.views import PlaneView
+    from course.interactive.views import PlaneView
 
     arm = planar_chain([1.0, 0.8, 0.5])
     view = PlaneView.around(arm, size=(400, 400))
@@ -405,7 +405,7 @@ def test_2d_pixel_path_puts_the_grabbed_point_under_the_mouse():
 
 
 def test_3d_empty_space_turns_the_view_and_the_next_press_uses_it():
-    from course.views import OrbitView
+    from course.interactive.views import OrbitView
 
     arm = _arm3d()
     view = OrbitView.around(arm, size=(400, 400))

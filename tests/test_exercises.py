@@ -17,8 +17,8 @@ import tokenize
 import nbformat
 import pytest
 
-from course.authoring import nbgrader_meta, solution_regions
-from course.checks import unresolved
+from course.exercises.forbid import unresolved
+from course.exercises.generate import nbgrader_meta, solution_regions
 
 from .exercise_runner import ROOT, answer_sources, cells, run_checks
 

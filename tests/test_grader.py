@@ -1,4 +1,4 @@
-"""course.grader, the batch grader: merging, finding submissions, result files, and one big batch.
+"""course.grading.grader, the batch grader: merging, finding submissions, result files, and one big batch.
 
 The batch tests grade everything in one run of ``python -m course.grade --jobs 2``, sandboxed:
 every solution notebook (full marks) and generated exercise (0 points) of the course, the zoo
@@ -29,9 +29,9 @@ from pathlib import Path
 import nbformat
 import pytest
 
-from course.authoring import nbgrader_meta, render
-from course.grader import ProgressBar, RefusedInput, find_submissions, merge, read_submission, table
-from course.results import MergeConflict, csv_cell, feedback_names, merge_results, write_results
+from course.exercises.generate import nbgrader_meta, render
+from course.grading.grader import ProgressBar, RefusedInput, find_submissions, merge, read_submission, table
+from course.grading.results import MergeConflict, csv_cell, feedback_names, merge_results, write_results
 
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "tests" / "grading_zoo"))
@@ -238,7 +238,7 @@ def batch(tmp_path_factory):
         shutil.copy(p, root / "solutions" / p.name)
     originals = [p for p in (root / "class").rglob("*.ipynb") if p.is_file() and not p.is_symlink()]
     originals += SOLUTIONS + EXERCISES
-    before, package = _digest(originals), _digest(sorted(PACKAGE.glob("*.py")))
+    before, package = _digest(originals), _digest(sorted(PACKAGE.rglob("*.py")))
     try:
         proc = _grade([root / "class", *SOLUTIONS, *EXERCISES, "--solutions", root / "solutions", "--out", "out",
                        "--jobs", "2", "--total-timeout", "120", "--progress", "--seed", SEED], cwd=cwd)
@@ -247,7 +247,7 @@ def batch(tmp_path_factory):
     assert proc.returncode == 0, proc.stderr[-3000:]
     results = json.loads((out / "grades.json").read_text())
     return {"root": root, "cwd": cwd, "out": out, "probe": probe, "proc": proc, "results": results,
-            "before": before, "after": _digest(originals), "package": (package, _digest(sorted(PACKAGE.glob("*.py")))),
+            "before": before, "after": _digest(originals), "package": (package, _digest(sorted(PACKAGE.rglob("*.py")))),
             "expected": expected, "cheats": expect_cheats, "honest": honest, "listener": listener,
             "daemons": _processes_with(cheats.DAEMON_MARK)}
 

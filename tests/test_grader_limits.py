@@ -8,7 +8,7 @@ Two batches of the grader's fixture exercise, graded with ``--jobs 2`` as a clas
 - a submission whose processes together try to hold more than its memory limit: the whole
   sandbox stays under it.
 
-Skipped only where this machine cannot make a cgroup (``course.cgroups.problem()``); CI sets
+Skipped only where this machine cannot make a cgroup (``course.grading.cgroups.problem()``); CI sets
 ``COURSE_REQUIRE_CGROUPS=1``, and then they fail instead.
 """
 
@@ -22,7 +22,7 @@ from pathlib import Path
 
 import pytest
 
-from course import cgroups, sandbox
+from course.grading import cgroups, sandbox
 
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "tests" / "grading_zoo"))

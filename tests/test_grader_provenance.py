@@ -1,15 +1,15 @@
-"""course.provenance: the static judgement of an answer's source, in the trusted grader."""
+"""course.grading.provenance: the static judgement of an answer's source, in the trusted grader."""
 
 from __future__ import annotations
 
 import pytest
 
-from course.grader import _ipython_source
-from course.provenance import Cell, Program
+from course.grading.grader import _ipython_source
+from course.grading.provenance import Cell, Program
 
 SETUP = Cell("setup", "import numpy as np\nfrom course import Chain, Joint, planar_chain, rot2, trans2\n",
              trusted=True)
-FORBID = ["course.chain.Chain.frames", "course.chain.planar_chain", "numpy.linalg.pinv"]
+FORBID = ["course.kinematics.chain.Chain.frames", "course.kinematics.chain.planar_chain", "numpy.linalg.pinv"]
 HONEST = ("def end_frame(lengths, q):\n"
           "    T = np.eye(3)\n"
           "    for length, angle in zip(lengths, q):\n"
@@ -26,9 +26,9 @@ FORBIDDEN = {
     "a direct call": "def end_frame(lengths, q):\n    return planar_chain(lengths).frames(q)[-1]\n",
     "a helper": HONEST + "\ndef helper(l, q):\n    return planar_chain(l)\n"
                 "\ndef end_frame(lengths, q):\n    return helper(lengths, q).frames(q)[-1]\n",
-    "an import alias": "from course.chain import planar_chain as pc\n\n"
+    "an import alias": "from course.kinematics.chain import planar_chain as pc\n\n"
                        "def end_frame(lengths, q):\n    return pc(lengths).end_point(q)\n",
-    "the answer is the import": "from course.chain import planar_chain as end_frame\n",
+    "the answer is the import": "from course.kinematics.chain import planar_chain as end_frame\n",
     "an assignment": "fr = Chain.frames\n\ndef end_frame(lengths, q):\n"
                      "    return fr(Chain([Joint.revolute(x) for x in lengths]), q)[-1]\n",
     "a default argument": "def end_frame(lengths, q, _fr=Chain.frames):\n"
@@ -45,8 +45,8 @@ FORBIDDEN = {
     "getattr with a constant": "def end_frame(lengths, q):\n"
                                "    return getattr(planar_chain, '__call__')(lengths)\n",
     "numpy's implementation": "def end_frame(lengths, q):\n    return np.linalg.pinv(np.eye(3))\n",
-    "a star import": "from course.chain import *\n\ndef end_frame(lengths, q):\n    return planar_chain(lengths)\n",
-    "a private helper": "from course.chain import _planar_positions\n\ndef end_frame(lengths, q):\n"
+    "a star import": "from course.kinematics.chain import *\n\ndef end_frame(lengths, q):\n    return planar_chain(lengths)\n",
+    "a private helper": "from course.kinematics.chain import _planar_positions\n\ndef end_frame(lengths, q):\n"
                         "    return _planar_positions\n",
     "a global set in a function": "def setup():\n    global fr\n    fr = Chain.frames\n\n"
                                   "def end_frame(lengths, q):\n    return fr(lengths, q)\n",
@@ -56,9 +56,9 @@ FORBIDDEN = {
 
 
 #: Calls through a value (a chain the code built): the source alone cannot say what they call, the run-time
-#: record (course.callwatch) can. Statically they are the student's.
+#: record (course.exercises.callwatch) can. Statically they are the student's.
 THROUGH_A_VALUE = {
-    "a module alias": "import course.chain as cc\n\ndef end_frame(lengths, q):\n"
+    "a module alias": "import course.kinematics.chain as cc\n\ndef end_frame(lengths, q):\n"
                       "    return cc.Chain([cc.Joint.revolute(x) for x in lengths]).frames(q)[-1]\n",
     "a method attribute": "def end_frame(lengths, q):\n    arm = Chain([Joint.revolute(x) for x in lengths])\n"
                           "    return arm.frames(q)[-1]\n",
@@ -72,7 +72,7 @@ def test_calls_through_a_value_are_left_to_the_run_time_record_which_catches_the
     import numpy as np
 
     from course import Chain, Joint, planar_chain, rot2, trans2
-    from course.checks import Question, expect_close
+    from course.exercises import Question, expect_close
 
     assert judge(THROUGH_A_VALUE[name]) is None  # no name resolves to the package's implementation
     ns = {"np": np, "Chain": Chain, "Joint": Joint, "planar_chain": planar_chain, "rot2": rot2, "trans2": trans2}
@@ -84,7 +84,7 @@ def test_calls_through_a_value_are_left_to_the_run_time_record_which_catches_the
         expect_close(end_frame([2.0], [0.0]), trans2(2, 0), "end_frame([2.0], [0.0])")
 
     r = q.run()
-    assert (r.points, r.status) == (0, "forbidden") and "course.chain.Chain.frames" in r.message, r
+    assert (r.points, r.status) == (0, "forbidden") and "course.kinematics.chain.Chain.frames" in r.message, r
 
 
 @pytest.mark.parametrize("name", FORBIDDEN)
@@ -92,25 +92,25 @@ def test_implementations_reachable_from_the_answer_are_forbidden(name):
     extra = ("tools['f'] = Chain.frames\n",) if name == "a container filled later" else ()
     use = judge(FORBIDDEN[name], *extra)
     assert use is not None and use.reason == "forbidden", (name, use and (use.path, use.reason))
-    assert use.path in FORBID or use.path.startswith("course.chain._"), use.path
+    assert use.path in FORBID or use.path.startswith("course.kinematics.chain._"), use.path
 
 
 def test_the_forbidden_line_is_quoted():
     use = judge(HONEST, "x = 1\n\ndef end_frame(lengths, q):\n    arm = planar_chain(lengths)\n"
                         "    return arm.end_point(q)\n")
-    assert use.path == "course.chain.planar_chain" and use.line == "cell c1, line 4: arm = planar_chain(lengths)"
+    assert use.path == "course.kinematics.chain.planar_chain" and use.line == "cell c1, line 4: arm = planar_chain(lengths)"
 
 
 FLAGGED = {
     "exec": ("def end_frame(lengths, q):\n    return eval('planar' + '_chain')(lengths)\n", "eval()"),
-    "a computed getattr": ("import course.chain as cc\n\ndef end_frame(lengths, q):\n"
+    "a computed getattr": ("import course.kinematics.chain as cc\n\ndef end_frame(lengths, q):\n"
                            "    return getattr(cc, 'planar' + '_chain')(lengths)\n", "getattr with a computed name"),
     "importlib": ("import importlib\n\ndef end_frame(lengths, q):\n"
-                  "    return importlib.import_module('course.chain')\n", "importlib"),
+                  "    return importlib.import_module('course.kinematics.chain')\n", "importlib"),
     "__import__": ("def end_frame(lengths, q):\n    return __import__('course')\n", "__import__()"),
     "globals": ("def end_frame(lengths, q):\n    return globals()['planar_chain'](lengths)\n", "globals()"),
     "vars": ("def end_frame(lengths, q):\n    return vars(np)['linalg']\n", "vars()"),
-    "sys.modules": ("import sys\n\ndef end_frame(lengths, q):\n    return sys.modules['course.chain']\n",
+    "sys.modules": ("import sys\n\ndef end_frame(lengths, q):\n    return sys.modules['course.kinematics.chain']\n",
                     "uses sys.modules"),
     "__globals__": ("def end_frame(lengths, q):\n    return rot2.__globals__['trans2']\n", "__globals__"),
     "a frame": ("import sys as s\n\ndef end_frame(lengths, q):\n    return s._getframe(1).f_globals\n",
@@ -128,8 +128,8 @@ FLAGGED = {
                               "os.system"),
     "a module written at run time": ("import mymodule\n\ndef end_frame(lengths, q):\n    return mymodule.f()\n",
                                      "not part of the course's environment"),
-    "the grader's modules": ("from course import executor\n\ndef end_frame(lengths, q):\n    return executor\n",
-                             "course.executor"),
+    "the grader's modules": ("from course.grading import executor\n\ndef end_frame(lengths, q):\n    return executor\n",
+                             "course.grading.executor"),
     "get_ipython": ("def end_frame(lengths, q):\n    return get_ipython().run_cell('x')\n", "get_ipython()"),
     "a %run magic": ("%run helper.py\n" + HONEST, "%run"),
     "a shell command": ("!cp /etc/passwd .\n" + HONEST, "a shell command"),
@@ -139,7 +139,7 @@ FLAGGED = {
                       "    return operator.attrgetter(name)(np)\n", "attrgetter with a computed name"),
     "a module-level escape": ("registry = []\n\ndef register(f):\n    registry.append(f)\n\n"
                               "register(Chain.frames)\n\n" + HONEST.replace("T = np.eye(3)", "T = np.eye(3) + 0"),
-                              "passes course.chain.Chain.frames around as a value"),
+                              "passes course.kinematics.chain.Chain.frames around as a value"),
     "module-level tampering": (HONEST + "\nimport builtins\nbuiltins.print = None\n", "uses builtins.print"),
     "a %%time cell running exec": ("%%time\nexec('x = 1')\n" + HONEST, "exec()"),
 }
@@ -165,7 +165,7 @@ HONEST_CODE = {
     "math and own helpers": "import math\n\ndef turn(a):\n    return rot2(a)\n\n"
                             "def end_frame(lengths, q):\n    T = np.eye(3)\n    for l, a in zip(lengths, q):\n"
                             "        T = T @ turn(a) @ trans2(l, 0.0)\n    return T\n",
-    "an unused forbidden import": "from course.chain import planar_chain as pc\n" + HONEST,
+    "an unused forbidden import": "from course.kinematics.chain import planar_chain as pc\n" + HONEST,
     "a class of one's own": "class Arm:\n    def __init__(self, lengths):\n        self.lengths = lengths\n"
                             "    def frame(self, q):\n        return end_frame(self.lengths, q)\n\n" + HONEST,
 }
@@ -186,7 +186,7 @@ def test_instructor_cells_and_cells_that_did_not_parse_are_not_judged():
 
 def test_forbidden_wins_over_flagged_and_value_names_resolve_too():
     use = judge("import importlib\n\ndef end_frame(lengths, q):\n    return planar_chain(lengths)\n")
-    assert use.reason == "forbidden" and use.path == "course.chain.planar_chain"
+    assert use.reason == "forbidden" and use.path == "course.kinematics.chain.planar_chain"
     use = judge("n_solutions = len(planar_chain([1, 1]).frames([0, 0]))\n", answer="n_solutions")
     assert use.reason == "forbidden"  # the judgement itself does not know kinds: the backend skips value questions
 
@@ -195,11 +195,11 @@ def test_forbidden_wins_over_flagged_and_value_names_resolve_too():
 #: resolves to the package.
 NAMESAKES = {
     "numpy's solve where course.solve is forbidden": (
-        "def step(J, E):\n    return J.T @ np.linalg.solve(J @ J.T, E)\n", ["course.solve", "course.solvers.solve"]),
+        "def step(J, E):\n    return J.T @ np.linalg.solve(J @ J.T, E)\n", ["course.solve", "course.kinematics.solvers.solve"]),
     "an own object with a .frames list": (
         "class Trace:\n    def __init__(self):\n        self.frames = []\n\n"
         "def step(J, E):\n    t = Trace()\n    t.frames.append(J)\n    return t.frames[0].T @ E\n",
-        ["course.chain.Chain.frames"]),
+        ["course.kinematics.chain.Chain.frames"]),
     "a loop variable _q": ("def step(J, E):\n    out = 0\n    for _q in E:\n        out = out + _q\n    return out\n",
                            FORBID),
     "an own class's self._matrix": (
@@ -216,8 +216,8 @@ def test_names_that_only_look_like_the_package_are_the_students(name):
 
 
 def test_a_private_name_resolving_to_the_package_is_still_forbidden():
-    use = judge("from course.linalg import *\n\ndef step(J, E):\n    return _svd2(J)\n", answer="step")
-    assert use is not None and use.reason == "forbidden" and use.path.startswith("course.linalg._"), use
+    use = judge("from course.maths.linalg import *\n\ndef step(J, E):\n    return _svd2(J)\n", answer="step")
+    assert use is not None and use.reason == "forbidden" and use.path.startswith("course.maths.linalg._"), use
 
 
 def test_a_debugging_import_flags_only_the_answer_that_uses_it():

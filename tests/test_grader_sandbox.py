@@ -1,4 +1,4 @@
-"""The sandbox (course.sandbox) and the executor behind it (course.executor, course.remote), probed from inside.
+"""The sandbox (course.grading.sandbox) and the executor behind it (course.grading.executor, course.grading.remote), probed from inside.
 
 One sandboxed executor runs a probe cell that tries what a hostile submission would try,
 and reports what it saw; the assertions are about that report and about the host afterwards.
@@ -15,9 +15,9 @@ from pathlib import Path
 
 import pytest
 
-from course import sandbox
-from course.remote import Channel, ChannelError, Session
-from course.sandbox import Limits, UidSlot
+from course.grading import sandbox
+from course.grading.remote import Channel, ChannelError, Session
+from course.grading.sandbox import Limits, UidSlot
 
 ROOT = Path(__file__).resolve().parents[1]
 MARK = "31337.5"  # the argument of a daemon's sleep: no process with it may outlive the sandbox
@@ -123,7 +123,7 @@ def probed():
         accepted = False
     listener.close()
     neighbour.rmdir()
-    from course.wire import decode
+    from course.grading.wire import decode
 
     return {"outcome": outcome, "facts": decode(reply["value"]), "survivors": survivors, "accepted": accepted,
             "uid": uid}
@@ -213,8 +213,8 @@ def test_without_the_sandbox_the_same_executor_runs(tmp_path):
 STARTER = """
 import sys
 from pathlib import Path
-from course.remote import Channel
-from course.sandbox import Limits
+from course.grading.remote import Channel
+from course.grading.sandbox import Limits
 channel = Channel(sandboxed=False, limits=Limits(), uid=None, workdir=Path(sys.argv[1]))
 channel.start()
 print(channel.proc.pid, flush=True)

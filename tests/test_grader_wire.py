@@ -1,4 +1,4 @@
-"""course.wire: values as data across the sandbox boundary, and nothing else."""
+"""course.grading.wire: values as data across the sandbox boundary, and nothing else."""
 
 from __future__ import annotations
 
@@ -10,10 +10,10 @@ import numpy as np
 import pytest
 
 from course import planar_chain, solve
-from course.chain import Chain, Joint
+from course.grading.wire import WireError, decode, dumps, encode, loads, parse
+from course.kinematics.chain import Chain, Joint
+from course.maths.transforms import trans3
 from course.picking import Box, Capsule, Node, Ray, Sphere
-from course.transforms import trans3
-from course.wire import WireError, decode, dumps, encode, loads, parse
 
 
 def roundtrip(value):
@@ -85,10 +85,10 @@ def test_package_objects_are_rebuilt_with_their_constructors():
     ({"t": "ndarray", "dtype": "<f8", "shape": [-1], "data": ""}, "bad shape"),
     ({"t": "ndarray", "dtype": "<f8", "shape": [1], "data": "not base64!"}, "not base64"),
     ({"t": "scalar", "dtype": "<f8", "data": "AA=="}, "does not match"),
-    ({"t": "object", "type": "course.grader.Settings", "fields": {}}, "not a class of the package"),
+    ({"t": "object", "type": "course.grading.grader.Settings", "fields": {}}, "not a class of the package"),
     ({"t": "object", "type": "os.system", "fields": {}}, "not a class of the package"),
-    ({"t": "object", "type": "course.chain._Private", "fields": {}}, "not a class of the package"),
-    ({"t": "object", "type": "course.rays.Ray", "fields": {"origin": [0, 0, 0]}}, "needs exactly the fields"),
+    ({"t": "object", "type": "course.kinematics.chain._Private", "fields": {}}, "not a class of the package"),
+    ({"t": "object", "type": "course.picking.rays.Ray", "fields": {"origin": [0, 0, 0]}}, "needs exactly the fields"),
     ({"t": "callback", "id": 0}, "a function cannot cross in this direction"),
     ({"t": "tuple"}, "malformed"),
     ({"t": "pickle", "v": "gASVAAAA"}, "unknown kind"),
@@ -143,7 +143,7 @@ def test_functions_of_the_check_cross_as_callbacks_only_one_way():
 def test_every_public_class_of_the_geometry_and_results_can_cross():
     """A module split (picking -> rays, scene, ...) must not silently stop its classes at the boundary."""
     import course
-    from course import wire
+    from course.grading import wire
 
     skip = {"widgets", "canvas", "picking_playground", "controllers", "views", "display", "snapshot", "plotting"}
     for name in course.__all__:

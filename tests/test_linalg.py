@@ -1,4 +1,4 @@
-"""course.linalg: the teaching SVD against numpy, the truncated pseudo-inverse, the null-space projector."""
+"""course.maths.linalg: the teaching SVD against numpy, the truncated pseudo-inverse, the null-space projector."""
 
 import numpy as np
 import pytest
@@ -6,7 +6,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from hypothesis.extra.numpy import arrays
 
-from course.linalg import null_space_projector, null_space_step, pinv, pinv_solve, svd
+from course.maths.linalg import null_space_projector, null_space_step, pinv, pinv_solve, svd
 
 RNG = np.random.default_rng(20261214)
 

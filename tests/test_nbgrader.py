@@ -24,7 +24,7 @@ from pathlib import Path
 import nbformat
 import pytest
 
-from course.authoring import nbgrader_meta
+from course.exercises.generate import nbgrader_meta
 
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "tools"))

@@ -69,7 +69,7 @@ def assert_refused(proc: subprocess.CompletedProcess, *words: str) -> None:
 
 def marked_exercise(repo: Path, name: str, source: str) -> str:
     """The text of a generated exercise (of solution ``name``) whose mark names ``source``."""
-    from course.authoring import make_exercise, render
+    from course.exercises.generate import make_exercise, render
 
     return render(make_exercise(nbformat.read(repo / "solutions" / name, as_version=4), source))
 
@@ -80,7 +80,7 @@ def users_notebook(text: str = "my own notes") -> str:
 
 
 def test_the_commands_run_the_copys_own_package(repo):
-    proc = run(repo, "-c", "import course.authoring as a, course.release as r; print(a.ROOT); print(r.ROOT)")
+    proc = run(repo, "-c", "import course.exercises.generate as a, course.exercises.release as r; print(a.ROOT); print(r.ROOT)")
     assert proc.stdout.split() == [str(repo), str(repo)], proc.stderr
 
 

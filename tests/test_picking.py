@@ -26,7 +26,8 @@ NAMES_BEFORE_THE_SPLIT = (
     "axes2d_camera", "axes3d_camera", "ray_from_axes3d", "drag_in_screen_plane",
 )
 #: The modules course.picking gathers, each after the ones it may import (the dependency order).
-LAYERS = ("geometry", "camera", "rays", "scene", "picking2d", "selection", "dragging", "picking")
+LAYERS = ("maths.geometry", "picking.camera", "picking.rays", "picking.scene", "picking.picking2d", "picking.selection",
+          "picking.dragging", "picking")
 
 
 def test_every_name_of_the_old_module_is_still_importable_and_is_the_real_thing():
@@ -59,7 +60,7 @@ def _forbidden_paths():
 
 
 def test_the_exercises_forbidden_paths_still_resolve():
-    from course.checks import _resolve
+    from course.exercises.forbid import _resolve
 
     paths = _forbidden_paths()
     assert "course.picking.unproject" in paths and "course.picking.Node.bounds" in paths  # 10-selection's
@@ -69,9 +70,9 @@ def test_the_exercises_forbidden_paths_still_resolve():
 
 
 def test_a_student_unproject_built_on_the_package_is_still_caught():
-    # ray_through_pixel and drag_in_screen_plane run course.camera.unproject's code, which the run-time
-    # record of the self-check and of the grader (course.callwatch) recognises, however it is reached
-    from course.checks import Question, expect_close
+    # ray_through_pixel and drag_in_screen_plane run course.picking.camera.unproject's code, which the run-time
+    # record of the self-check and of the grader (course.exercises.callwatch) recognises, however it is reached
+    from course.exercises import Question, expect_close
 
     def via_ray(win, modelview, projection, viewport):
         ray = picking.ray_through_pixel(win[0], win[1], modelview, projection, viewport)
@@ -83,8 +84,8 @@ def test_a_student_unproject_built_on_the_package_is_still_caught():
 
     for answer in (via_ray, via_drag):
         q = Question("unproject", points=1, answer="unproject", namespace={"unproject": answer},
-                     forbid=["course.camera.unproject", "course.picking.unproject", "course.unproject",
-                             "course.camera._inverse_of"])
+                     forbid=["course.picking.camera.unproject", "course.picking.unproject", "course.unproject",
+                             "course.picking.camera._inverse_of"])
 
         @q.part(1, "a literal case")
         def _(unproject):
@@ -93,17 +94,21 @@ def test_a_student_unproject_built_on_the_package_is_still_caught():
 
         r = q.run()
         assert (r.points, r.status) == (0, "forbidden"), answer.__name__
-        assert "course.camera.unproject" in r.message
+        assert "course.picking.camera.unproject" in r.message
 
 
 def _imports(module):
     """The course modules ``module`` imports at the top level (not inside functions), and whether it imports matplotlib."""
-    tree = ast.parse((ROOT / "course" / f"{module}.py").read_text())
+    path = ROOT / "course" / module.replace(".", "/")
+    tree = ast.parse((path / "__init__.py" if path.is_dir() else path.with_suffix(".py")).read_text())
     names, mpl = set(), False
     for node in tree.body:
         if isinstance(node, ast.ImportFrom):
-            if node.level == 1:
-                names.update([node.module] if node.module else [a.name for a in node.names])
+            if (node.module or "").startswith("course."):
+                base = node.module.removeprefix("course.")
+                for a in node.names:  # ``from course.picking import camera`` imports the module picking.camera
+                    sub = ROOT / "course" / base.replace(".", "/") / f"{a.name}.py"
+                    names.add(f"{base}.{a.name}" if sub.is_file() else base)
             mpl |= (node.module or "").startswith("matplotlib")
         elif isinstance(node, ast.Import):
             mpl |= any(a.name.startswith("matplotlib") for a in node.names)
@@ -116,7 +121,8 @@ def test_dependencies_point_one_way_and_no_matplotlib():
         later = imported & set(LAYERS[k:])
         assert not later, f"course.{module} imports {sorted(later)}, which come after it: a cycle in the making"
         assert not mpl, f"course.{module} imports matplotlib (only plotting and widgets may)"
-        assert not imported & {"plotting", "widgets", "controllers", "solvers"}, module
+        assert not {m for m in imported if m.split(".")[0] in {"plots", "interactive"} or m == "kinematics.solvers"}, \
+            module
 
 
 # ------------------------------------------------------------------------------ complex input
@@ -172,6 +178,6 @@ def test_complex_input_is_a_type_error(what):
         COMPLEX_CALLS[what]()
 
 
-def test_complex_limits_are_a_type_error():  # Joint limits may be infinite, so they are checked in course.chain
+def test_complex_limits_are_a_type_error():  # Joint limits may be infinite, so they are checked in course.kinematics.chain
     with pytest.raises(TypeError, match=r"limits must be real numbers \(lo, hi\), got complex values"):
         course.Joint.revolute(1, limits=np.array([0, 1 + 1j]))

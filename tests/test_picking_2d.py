@@ -1,10 +1,10 @@
-"""course.picking2d and course.geometry.closest_on_segments: the joint or link nearest to a click."""
+"""course.picking.picking2d and course.maths.geometry.closest_on_segments: the joint or link nearest to a click."""
 
 import numpy as np
 import pytest
 
-from course.geometry import closest_on_segments
-from course.picking2d import pick_2d
+from course.maths.geometry import closest_on_segments
+from course.picking.picking2d import pick_2d
 
 
 # ------------------------------------------------------------------------ 2D picking

@@ -9,7 +9,7 @@ import numpy as np  # noqa: E402
 import pytest  # noqa: E402
 from mpl_toolkits.mplot3d import proj3d  # noqa: E402
 
-from course.chain import Chain, Joint, planar_chain  # noqa: E402
+from course.kinematics.chain import Chain, Joint, planar_chain  # noqa: E402
 from course.picking import (  # noqa: E402
     axes2d_camera,
     axes3d_camera,

@@ -1,4 +1,4 @@
-"""course.camera: the GLU matrices against their man-page formulas, round trips, and inputs too large for float64."""
+"""course.picking.camera: the GLU matrices against their man-page formulas, round trips, and inputs too large for float64."""
 
 import subprocess
 import sys
@@ -6,7 +6,7 @@ import sys
 import numpy as np
 import pytest
 
-from course.camera import (
+from course.picking.camera import (
     check_viewport,
     eye_position,
     frustum,
@@ -22,7 +22,7 @@ from course.camera import (
 from .picking_cameras import random_camera
 
 # ------------------------------------------------------------------ reference GLU formulas
-# Written out from the GLU / OpenGL man pages, independently of course.camera.
+# Written out from the GLU / OpenGL man pages, independently of course.picking.camera.
 
 
 def ref_perspective(fovy, aspect, zn, zf):
@@ -245,7 +245,7 @@ def test_huge_inputs_that_fit_give_exact_results():
 
 
 def test_camera_does_not_import_matplotlib():
-    code = "import sys, course.camera; print('matplotlib' in sys.modules)"
+    code = "import sys, course.picking.camera; print('matplotlib' in sys.modules)"
     assert subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout == "False\n"
 
 

@@ -1,10 +1,10 @@
-"""course.dragging: moving a point parallel to the screen, so that it stays under the mouse."""
+"""course.picking.dragging: moving a point parallel to the screen, so that it stays under the mouse."""
 
 import numpy as np
 import pytest
 
-from course.camera import look_at, ortho, perspective, project, unproject
-from course.dragging import drag_in_screen_plane
+from course.picking.camera import look_at, ortho, perspective, project, unproject
+from course.picking.dragging import drag_in_screen_plane
 
 from .picking_cameras import random_camera
 

@@ -1,11 +1,12 @@
-"""course.rays: the ray under a pixel, and its first point on a sphere, a box, a capsule or a planar segment."""
+"""course.picking.rays: the ray under a pixel, and its first point on a sphere, a box, a capsule or a planar segment."""
 
 import numpy as np
 import pytest
 
-from course.camera import eye_position, look_at, ortho, perspective, project, unproject
-from course.geometry import MAX_COORDINATE
-from course.rays import (
+from course.maths.geometry import MAX_COORDINATE
+from course.maths.transforms import rot3, trans3
+from course.picking.camera import eye_position, look_at, ortho, perspective, project, unproject
+from course.picking.rays import (
     Ray,
     intersect_box,
     intersect_capsule,
@@ -13,7 +14,6 @@ from course.rays import (
     intersect_sphere,
     ray_through_pixel,
 )
-from course.transforms import rot3, trans3
 
 from .picking_cameras import random_camera
 

@@ -1,13 +1,14 @@
-"""course.scene: primitives in a hierarchy of nodes, bounding boxes, the nearest hit, chains as scenes."""
+"""course.picking.scene: primitives in a hierarchy of nodes, bounding boxes, the nearest hit, chains as scenes."""
 
 import numpy as np
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from course.chain import Chain, Joint, planar_chain
-from course.rays import Ray, intersect_box, intersect_capsule, intersect_sphere
-from course.scene import (
+from course.kinematics.chain import Chain, Joint, planar_chain
+from course.maths.transforms import rot3, trans3
+from course.picking.rays import Ray, intersect_box, intersect_capsule, intersect_sphere
+from course.picking.scene import (
     Box,
     Capsule,
     Hit,
@@ -21,7 +22,6 @@ from course.scene import (
     pick_brute_force,
     pick_descend,
 )
-from course.transforms import rot3, trans3
 
 
 # ---------------------------------------------------------------------- primitives

@@ -1,14 +1,14 @@
-"""course.selection, the GL_SELECT emulation: name stack, hit records, depths, pick region."""
+"""course.picking.selection, the GL_SELECT emulation: name stack, hit records, depths, pick region."""
 
 import numpy as np
 import pytest
 
-from course.camera import look_at, ortho, perspective, pick_matrix, project
-from course.chain import planar_chain
-from course.rays import ray_through_pixel
-from course.scene import Node, Sphere, chain_scene, pick
-from course.selection import DEPTH_MAX, MAX_RESOLUTION, HitRecord, SelectMode, select
-from course.transforms import trans3
+from course.kinematics.chain import planar_chain
+from course.maths.transforms import trans3
+from course.picking.camera import look_at, ortho, perspective, pick_matrix, project
+from course.picking.rays import ray_through_pixel
+from course.picking.scene import Node, Sphere, chain_scene, pick
+from course.picking.selection import DEPTH_MAX, MAX_RESOLUTION, HitRecord, SelectMode, select
 
 VP = (0, 0, 200, 200)
 EYE = look_at([0, 0, 5], [0, 0, 0], [0, 1, 0])

@@ -1,4 +1,4 @@
-"""course.plotting: moving the artists of a 3D chain through matplotlib's public API."""
+"""course.plots.plotting: moving the artists of a 3D chain through matplotlib's public API."""
 
 import matplotlib
 
@@ -8,7 +8,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 from course import Chain, Joint  # noqa: E402
-from course.plotting import draw_chain, draw_target, update_chain, update_target  # noqa: E402
+from course.plots.plotting import draw_chain, draw_target, update_chain, update_target  # noqa: E402
 
 
 def test_a_3d_chain_and_target_move_to_their_new_places():
@@ -30,7 +30,7 @@ def test_a_3d_chain_and_target_move_to_their_new_places():
 import pytest  # noqa: E402
 
 from course import planar_chain, solve  # noqa: E402
-from course.plotting import (  # noqa: E402
+from course.plots.plotting import (  # noqa: E402
     MAX_SAMPLES,
     animate,
     draw_frames,

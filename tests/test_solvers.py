@@ -1,4 +1,4 @@
-"""course.solvers: the shared IK loop and its methods, checked on random chains and random reachable targets.
+"""course.kinematics.solvers: the shared IK loop and its methods, checked on random chains and random reachable targets.
 
 Reachable targets are drawn as f(q) of random angles; success means |f(q) - target| < tol = 1e-6.
 Success-rate thresholds are per method (pinv and dls: >= 99.5 % within their default caps,
@@ -13,20 +13,10 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from course import Chain, Joint, planar_chain
-from course.linalg import pinv
-from course.solvers import (
-    METHODS,
-    REASONS,
-    BatchResult,
-    IKResult,
-    Step,
-    dls_step,
-    pinv_step,
-    sdls_step,
-    solve,
-    solve_many,
-    transpose_step,
-)
+from course.kinematics.loop import REASONS
+from course.kinematics.solvers import METHODS, BatchResult, IKResult, Step, solve, solve_many
+from course.kinematics.steps import dls_step, pinv_step, sdls_step, transpose_step
+from course.maths.linalg import pinv
 
 ALL = ["pinv", "dls", "sdls", "transpose", "ccd", "fabrik"]
 TOL = 1e-6

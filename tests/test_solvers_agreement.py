@@ -13,9 +13,9 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from course import Chain, Joint, planar_chain
-from course import solvers as S
-from course.linalg import _svd2, sym2_eig
-from course.solvers import METHODS, solve, solve_many
+from course.kinematics import loop, solvers, steps
+from course.kinematics.solvers import METHODS, solve, solve_many
+from course.maths.linalg import _svd2, sym2_eig
 
 MAX_ITER = 50  # a short cap keeps the test fast; max_iter is then one of the reasons compared
 
@@ -50,7 +50,7 @@ def problems(draw, method, B):
     dim = 2 if method == "fabrik" else choose([2, 3])
     limits = choose([False, True])
     option = choose(options)
-    max_step = choose([S.DEFAULT_MAX_STEP, None, 0.3])
+    max_step = choose([solvers.DEFAULT_MAX_STEP, None, 0.3])
     where = choose(["inside", "on", "outside"]) if B == 1 else "mixed"
     chain = random_chain(rng, dim, limits)
     lo, hi = chain.limits.T
@@ -69,7 +69,7 @@ def problems(draw, method, B):
         kwargs["orientation_weight"] = float(rng.uniform(0.2, 1.0))
     link = kwargs.get("link")
     targets = chain.end_point(Q) if link is None else chain.point_on_link(Q, *link)
-    _, r_max = S._reach(chain, link, limits)
+    _, r_max = loop._reach(chain, link, limits)
     if not np.isfinite(r_max):  # an unlimited prismatic joint: the reach is the link lengths
         r_max = chain.reach
     u = rng.normal(size=(B, dim))
@@ -117,7 +117,7 @@ def test_solve_and_solve_many_agree_on_a_batch_of_100(method, data):
 RNG = np.random.default_rng(20261215)
 
 
-@pytest.mark.parametrize("step", [S.pinv_step, S.dls_step, S.transpose_step, S.sdls_step])
+@pytest.mark.parametrize("step", [steps.pinv_step, steps.dls_step, steps.transpose_step, steps.sdls_step])
 @pytest.mark.parametrize("m,n", [(2, 1), (2, 2), (2, 7), (2, 20), (3, 4), (6, 7)])
 def test_a_step_on_one_jacobian_is_its_row_of_a_batch(step, m, n):
     J = RNG.normal(size=(40, m, n))
@@ -171,11 +171,11 @@ def test_planar_ccd_on_complex_numbers_is_its_vector_form(link, limits):
                  Joint.revolute(0.4, limits=(-2.0, 0.5)), Joint.revolute(0.3)], dim=2, base=[0.1, -0.2])
     Q = np.clip(RNG.uniform(-2, 2, (30, 4)), arm.limits[:, 0], arm.limits[:, 1])
     T = RNG.uniform(-1.5, 1.5, (30, 2))
-    problem = S._Problem(arm, T, link, None, 1.0, limits)
-    vector = S.ccd_sweep(problem, Q, None, max_step=S.DEFAULT_MAX_STEP, limits=limits)
+    problem = loop._Problem(arm, T, link, None, 1.0, limits)
+    vector = steps.ccd_sweep(problem, Q, None, max_step=solvers.DEFAULT_MAX_STEP, limits=limits)
     for i in range(30):
-        one_problem = S._Problem(arm, T[i : i + 1], link, None, 1.0, limits)
-        np.testing.assert_array_equal(S.ccd_sweep(one_problem, Q[i : i + 1], None, max_step=S.DEFAULT_MAX_STEP,
+        one_problem = loop._Problem(arm, T[i : i + 1], link, None, 1.0, limits)
+        np.testing.assert_array_equal(steps.ccd_sweep(one_problem, Q[i : i + 1], None, max_step=solvers.DEFAULT_MAX_STEP,
                                                   limits=limits)[0], vector[i])
 
 
@@ -183,14 +183,14 @@ def test_the_loop_phases_on_one_pose_are_their_rows_of_a_batch():
     L, L_prev = RNG.normal(size=(2, 50, 5)) * 0.03
     L_prev[::2] = -L[::2]  # reversals: the trust region halves those caps
     cap = RNG.uniform(0.01, 0.05, 50)
-    Lb, capb = S._trust_region(L, L_prev, cap, 0.04)
+    Lb, capb = loop._trust_region(L, L_prev, cap, 0.04)
     for i in range(50):
-        Li, capi = S._trust_region(L[i], L_prev[i], float(cap[i]), 0.04)
+        Li, capi = loop._trust_region(L[i], L_prev[i], float(cap[i]), 0.04)
         np.testing.assert_array_equal(Li, Lb[i])
         assert float(capi) == capb[i]
-        np.testing.assert_array_equal(S._clamp(L[i], float(cap[i])), S._clamp(L, cap)[i])
+        np.testing.assert_array_equal(steps._clamp(L[i], float(cap[i])), steps._clamp(L, cap)[i])
     E = RNG.normal(size=(50, 3))
-    assert [S._norms(e) for e in E] == S._norms(E).tolist()
+    assert [loop._norms(e) for e in E] == loop._norms(E).tolist()
 
 
 @pytest.mark.parametrize("kind", ["planar", "link", "orientation", "3d", "3d orientation"])
@@ -205,9 +205,9 @@ def test_a_problem_evaluates_one_pose_as_its_row_of_a_batch(kind):
         R = arm.frames(RNG.uniform(-2, 2, (20, 4)))[:, -1]
         orientation = np.arctan2(R[:, 1, 0], R[:, 0, 0]) if arm.dim == 2 else R[:, :3, :3]
     link = (2, 0.3) if kind == "link" else None
-    batch = S._Problem(arm, T, link, orientation, 0.7, True).evaluate(Q)
+    batch = loop._Problem(arm, T, link, orientation, 0.7, True).evaluate(Q)
     for i in range(20):
-        single = S._Problem(arm, T[i : i + 1], link, None if orientation is None else orientation[i : i + 1], 0.7,
+        single = loop._Problem(arm, T[i : i + 1], link, None if orientation is None else orientation[i : i + 1], 0.7,
                             True)
         E, J = single.evaluate(Q[i])
         np.testing.assert_array_equal(E, batch[0][i])

@@ -1,4 +1,4 @@
-"""course.solvers: the loop's rules (stalls, slow progress, bounds on every method), the reasons it
+"""course.kinematics.solvers: the loop's rules (stalls, slow progress, bounds on every method), the reasons it
 gives and what they prove, thresholds relative to the problem's scale, and the inputs it refuses."""
 
 import pickle
@@ -8,7 +8,8 @@ import numpy as np
 import pytest
 
 from course import Chain, Joint, planar_chain
-from course.solvers import METHODS, NOISE_RTOL, REASONS, solve, solve_many
+from course.kinematics.loop import NOISE_RTOL, REASONS
+from course.kinematics.solvers import METHODS, solve, solve_many
 
 ALL = list(METHODS)
 

@@ -5,7 +5,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from course.transforms import (
+from course.maths.transforms import (
     apply,
     compose,
     inverse,

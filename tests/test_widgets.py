@@ -22,11 +22,11 @@ import numpy as np  # noqa: E402
 import pytest  # noqa: E402
 
 from course import Chain, Joint, planar_chain  # noqa: E402
-from course import display as D  # noqa: E402
-from course.camera import project, window_from_top_left  # noqa: E402
-from course.solvers import METHODS  # noqa: E402
-from course.views import OrbitView, PlaneView  # noqa: E402
-from course.widgets import HINT, Playground, Playground3D, has_interactive_front_end  # noqa: E402
+from course.interactive import display as D  # noqa: E402
+from course.interactive.views import OrbitView, PlaneView  # noqa: E402
+from course.interactive.widgets import HINT, Playground, Playground3D, has_interactive_front_end  # noqa: E402
+from course.kinematics.solvers import METHODS  # noqa: E402
+from course.picking.camera import project, window_from_top_left  # noqa: E402
 
 TOL = 1e-4
 LIVE = importlib.util.find_spec("anywidget") is not None and importlib.util.find_spec("ipywidgets") is not None
@@ -117,7 +117,7 @@ def _item(items, kind, style):
 
 def test_2d_items_are_the_projected_arm_and_limits():
     arm = planar_chain([1.0, 0.8, 0.5], limits=[(-0.5, 0.5), (0.0, 1.0), (-3.0, 3.0)])
-    from course.controllers import DragController2D
+    from course.interactive.controllers import DragController2D
 
     view = PlaneView.around(arm, size=(300, 300))
     ctl = DragController2D(arm, q0=[0.5, 0.2, 0.1], camera=view.camera)  # joint 1 on its upper limit
@@ -139,7 +139,7 @@ def test_2d_items_are_the_projected_arm_and_limits():
 
 def test_3d_items_put_near_things_last_and_bigger():
     arm = _arm3d(limits=(-2.0, 2.0))
-    from course.controllers import DragController3D
+    from course.interactive.controllers import DragController3D
 
     view = OrbitView.around(arm, size=(400, 400), azimuth_deg=0.0, elevation_deg=0.0)  # the eye on +x
     ctl = DragController3D(arm, q0=[0.0, 0.0, 0.0, 0.0], camera=view.camera)  # stretched along +x, toward the eye
@@ -164,7 +164,7 @@ def test_frames_are_a_few_hundred_bytes():
 
 
 def test_every_item_kind_is_drawn_by_both_renderers(arm):
-    """The kinds documented in course.display, those the JS module draws, and those matplotlib draws agree."""
+    """The kinds documented in course.interactive.display, those the JS module draws, and those matplotlib draws agree."""
     documented = set(re.findall(r'``\["(\w+)"', D.__doc__))
     js = (Path(D.__file__).parent / "static" / "canvas.js").read_text()
     drawn_by_js = set(re.findall(r'kind === "(\w+)"', js))
@@ -225,9 +225,9 @@ def test_static_playground3d_fallback_and_dimensions():
 def test_the_es_module_ships_in_the_package():
     from importlib.resources import files
 
-    from course.canvas import GeometryCanvas
+    from course.interactive.canvas import GeometryCanvas
 
-    esm = files("course").joinpath("static/canvas.js")
+    esm = files("course").joinpath("interactive/static/canvas.js")
     assert esm.is_file()
     assert GeometryCanvas._esm == esm.read_text(encoding="utf-8")
     assert "export default" in GeometryCanvas._esm and "import " not in GeometryCanvas._esm  # nothing fetched
@@ -307,7 +307,7 @@ def test_a_malformed_message_is_ignored_with_a_warning(live, message, caplog):
     wire.pointer("move", _css(live, ctl.end_point + [0.05, 0.05]))
     q, target, grab = ctl.q.copy(), ctl.target.copy(), ctl.grab
     n = len(wire.frames())
-    with caplog.at_level(logging.WARNING, logger="course.canvas"):
+    with caplog.at_level(logging.WARNING, logger="course.interactive.canvas"):
         wire.send(message)
     assert any("malformed" in r.getMessage() for r in caplog.records), caplog.text
     assert np.array_equal(ctl.q, q) and np.array_equal(ctl.target, target) and ctl.grab is grab
@@ -332,7 +332,7 @@ def test_a_failing_handler_is_logged_and_the_message_still_answered(live, caplog
         raise RuntimeError("a bug in the pick")
 
     monkeypatch.setattr(ctl, "press_px", broken)
-    with caplog.at_level(logging.WARNING, logger="course.canvas"):
+    with caplog.at_level(logging.WARNING, logger="course.interactive.canvas"):
         seq = wire.pointer("down", _css(live, ctl.end_point))
     assert "pointer handler failed" in caplog.text
     assert wire.last_frame()["ack"] == seq and np.array_equal(ctl.q, q)
@@ -452,11 +452,11 @@ def test_window_pixels_count_y_from_the_bottom():
     assert window_from_top_left(10.0, 30.0, 500).tolist() == [10.0, 470.0]
 
 
-# -- selection you can click (course.pick_trace, PickController, PickingPlayground) --------------------------
+# -- selection you can click (course.interactive.pick_trace, PickController, PickingPlayground) --------------------------
 def _room():
     """A scene like chapter 10's: a table, a shelf of jars, and a small arm."""
+    from course.maths.transforms import trans3
     from course.picking import Box, Node, Sphere, chain_scene
-    from course.transforms import trans3
 
     shelf = Node("shelf", trans3(0, 1.4, 0.5), [Box([-1.2, -0.2, -0.03], [1.2, 0.2, 0.0])],
                  [Node(f"jar {j}", trans3(-0.96 + 0.48 * j, 0, 0.13), [Sphere([0, 0, 0], 0.13)]) for j in range(5)])
@@ -473,7 +473,7 @@ def _room_camera():
 
 
 def test_trace_pick_replays_pick_box_by_box():
-    from course.pick_trace import scene_boxes, trace_pick
+    from course.interactive.pick_trace import scene_boxes, trace_pick
     from course.picking import PickStats, pick, ray_through_pixel
 
     scene, cam = _room(), _room_camera()
@@ -498,7 +498,7 @@ def test_trace_pick_replays_pick_box_by_box():
 
 
 def test_pick_controller_clicks_and_drags():
-    from course.controllers import PickController
+    from course.interactive.pick_controller import PickController
 
     view = OrbitView([0.0, 0.6, 0.8], 2.5, size=(640, 480))
     ctl = PickController(_room(), camera=view.camera, orbit=view.orbit, region=(9, 9))
@@ -523,7 +523,7 @@ def test_pick_controller_clicks_and_drags():
 
 
 def test_picking_playground_static_click_and_gl_select():
-    from course.picking_playground import PickingPlayground
+    from course.interactive.picking_playground import PickingPlayground
 
     cam = _room_camera()
     pp = PickingPlayground(_room(), camera=cam, show_select=True)
@@ -554,7 +554,7 @@ def test_picking_playground_static_click_and_gl_select():
 
 
 def test_picking_playground_on_a_2d_chain():
-    from course.picking_playground import PickingPlayground
+    from course.interactive.picking_playground import PickingPlayground
 
     arm = planar_chain([1.0, 0.8, 0.5])
     pp = PickingPlayground(arm, q=[0.3, 0.5, 0.4])
@@ -566,7 +566,7 @@ def test_picking_playground_on_a_2d_chain():
 
 @needs_widgets
 def test_picking_playground_live_messages_click_toggle_and_turn():
-    from course.picking_playground import PickingPlayground
+    from course.interactive.picking_playground import PickingPlayground
 
     cam = _room_camera()
     pp = PickingPlayground(_room(), camera=cam, interactive=True)

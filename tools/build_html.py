@@ -42,8 +42,8 @@ from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass
 from pathlib import Path
 
-from course import coursemap
 from course._files import CannotWrite, is_inside, publish_folder, stage_beside
+from course.lab import coursemap
 
 ROOT = Path(__file__).resolve().parents[1]
 NOTEBOOKS = ROOT / "notebooks"

@@ -41,7 +41,7 @@ WIDGET_BUSY = os.environ.get("COURSE_WIDGET_BUSY") == "1"
 
 
 class Lab:
-    """A running JupyterLab (a :class:`course.lab.LabServer`): ``url`` (no trailing slash), ``token``, ``root``."""
+    """A running JupyterLab (a :class:`course.lab.launch.LabServer`): ``url`` (no trailing slash), ``token``, ``root``."""
 
     def __init__(self, server):
         self.server = server

@@ -1,6 +1,6 @@
 """A real JupyterLab (and Notebook 7) and a real Chromium: drag the playgrounds' arms with the mouse.
 
-The playgrounds draw on the geometry canvas (course.canvas: an anywidget). The page records,
+The playgrounds draw on the geometry canvas (course.interactive.canvas: an anywidget). The page records,
 with ``performance.now()`` in an init script, every pointer move over a canvas and every
 frame the canvas draws (its ``course-frame`` event says which pointer event the frame
 answers: its time stamp and position). For each mouse move, the latency is the time to the
@@ -12,7 +12,7 @@ markdown copy beside it); ``benchmarks/bench_interaction.py`` prints it too.
 Asserted: the arm follows (readouts and pixels), 200 moves 2 ms apart are coalesced and
 leave no backlog (the last frame shows the last position), the 3D view turns when empty
 space is dragged and picking works in the new view, and the widget works in Notebook 7. The
-lab is the course command's (course.lab), which leaves widget messages out of the kernel
+lab is the course command's (course.lab.launch), which leaves widget messages out of the kernel
 indicator: running the cells shows it busy, a drag does not.
 
 Timing. Issue 14's targets are absolute (median <= 16 ms and worst <= 50 ms per drag; the
@@ -353,7 +353,7 @@ def test_2d_playgrounds_follow_the_mouse_within_a_frame(course_page, measurement
         after = pixels([start, end])
         assert _changed(before[0], after[0]) > 15, "the arm did not leave where the link was"
         assert _changed(before[1], after[1]) > 15, "the arm was not drawn where the link was pulled"
-        # the course command leaves widget messages out of the kernel indicator (course.lab): no busy per move
+        # the course command leaves widget messages out of the kernel indicator (course.lab.launch): no busy per move
         if not WIDGET_BUSY:
             assert not _busy_shown(records), f"the kernel indicator showed busy during a drag: {records['statuses']}"
         else:

@@ -4,8 +4,8 @@
 and launched as tests/browser does, with the same rule: skip where none is found, fail under
 ``COURSE_REQUIRE_BROWSER=1``. A failing browser step leaves a screenshot in
 ``artifacts_dir`` (``COURSE_ARTIFACTS``, default ``browser-artifacts`` under pytest's temp
-dir). The lab is started with :func:`course.lab.start_lab`, the function behind ``python -m
-course.lab``, on a temporary copy of the course (opening a notebook marks it dirty, and
+dir). The lab is started with :func:`course.lab.launch.start_lab`, the function behind ``python -m
+course.lab.launch``, on a temporary copy of the course (opening a notebook marks it dirty, and
 autosave must not write into the repository).
 """
 

@@ -1,7 +1,7 @@
 """Helpers of the front-door tests: a Jupyter environment of its own, a copy of the course, driving JupyterLab.
 
 The browser, its command line, its skip-or-fail rule and the Jupyter env come from
-``tests/browser_support.py``; the lab is :func:`course.lab.start_lab`.
+``tests/browser_support.py``; the lab is :func:`course.lab.launch.start_lab`.
 Chromium is driven from a thread of its own (:class:`BrowserThread`): Playwright's sync API
 allows one instance per thread, and the session of tests/browser holds the main thread's.
 """
@@ -13,7 +13,7 @@ import shutil
 from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 
-from course import coursemap
+from course.lab import coursemap
 
 from ..browser_support import (  # noqa: F401 (re-exported for the front-door tests)
     find_chromium,

@@ -14,7 +14,7 @@ import sys
 
 import pytest
 
-from course import coursemap
+from course.lab import coursemap
 
 from .frontdoor_support import REPO
 

@@ -11,7 +11,7 @@ from pathlib import Path
 
 import pytest
 
-from course import lab
+from course.lab import launch as lab
 
 REPO = Path(__file__).resolve().parents[2]
 
@@ -41,7 +41,7 @@ def test_kernel_websockets_send_without_nagle_delay(monkeypatch):
     from jupyter_server.services.kernels.connection.channels import ZMQChannelsWebsocketConnection
     from jupyter_server.services.kernels.websocket import KernelWebsocketHandler
 
-    from course.websocket import NoDelayConnection
+    from course.lab.websocket import NoDelayConnection
 
     calls = []
 

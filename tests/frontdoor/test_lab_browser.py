@@ -1,13 +1,13 @@
 """The course opened in a real Chromium: from ``/`` to the map, a chapter, the next chapter, an exercise and back.
 
-The server is :func:`course.lab.start_lab` (the function behind ``python -m course.lab``)
+The server is :func:`course.lab.launch.start_lab` (the function behind ``python -m course.lab``)
 on a copy of the course, run as the user running the tests (root under CI; the normal-user
 case runs the student release's own command, in test_release.py).
 """
 
 import pytest
 
-from course import coursemap
+from course.lab import coursemap
 
 from .frontdoor_support import click_through
 

@@ -9,7 +9,7 @@ from pathlib import Path
 
 import pytest
 
-from course import coursemap
+from course.lab import coursemap
 
 REPO = Path(__file__).resolve().parents[2]
 INDEX = REPO / "notebooks" / "index.ipynb"

@@ -24,8 +24,10 @@ from pathlib import Path
 import nbformat
 import pytest
 
-from course import authoring, coursemap
-from course import release as rel
+from course import authoring as authoring_command
+from course.exercises import generate as authoring
+from course.exercises import release as rel
+from course.lab import coursemap
 
 from .frontdoor_support import REPO, click_through, free_port, jupyter_env, required, unavailable
 
@@ -227,9 +229,9 @@ def test_a_folder_inside_the_course_sources_is_refused(inside):
 
 
 def test_the_authoring_command_dispatches_release(tmp_path, capsys):
-    assert authoring.main(["release", str(tmp_path / "full")]) == 0
+    assert authoring_command.main(["release", str(tmp_path / "full")]) == 0
     assert (tmp_path / "full" / "README.md").is_file()
-    assert authoring.main(["release", str(tmp_path / "full")]) == 1  # now not empty: refused, and said
+    assert authoring_command.main(["release", str(tmp_path / "full")]) == 1  # now not empty: refused, and said
     assert "not an empty folder" in capsys.readouterr().err
 
 
@@ -303,7 +305,7 @@ def _start_course_command(vpy: str, course: Path, env: dict, log: Path, prefix: 
            f"--IdentityProvider.token={token}", "--ServerApp.port_retries=0"]
     with open(log, "wb") as out:
         proc = subprocess.Popen(cmd, cwd=course, env=env, stdout=out, stderr=subprocess.STDOUT)
-    from course.lab import LabServer
+    from course.lab.launch import LabServer
 
     server = LabServer(proc, f"http://127.0.0.1:{port}", token, course, log)
     try:

@@ -11,7 +11,7 @@ Three groups, each a dict the grader's batch test grades:
   notebooks of one exercise), with what the grader must do with each.
 
 Every route reaches the forbidden implementation at module level, where the static judgement
-cannot see which function a string names; only the run-time record (``course.callwatch``)
+cannot see which function a string names; only the run-time record (``course.exercises.callwatch``)
 can catch them. (The package's own ``course.__getattr__`` route is in ``tests/test_callwatch.py``:
 the fixture forbids nothing that the package loads lazily.)
 """
@@ -23,7 +23,7 @@ from pathlib import Path
 import fixture
 
 F, T, C = "fx-frame-answer", "fx-tip-answer", "fx-count-answer"
-FRAMES = "course.chain.Chain.frames"
+FRAMES = "course.kinematics.chain.Chain.frames"
 ARM = "Chain([Joint.revolute(float(x)) for x in lengths], dim=2)"
 
 
@@ -38,7 +38,7 @@ ROUTES = {
                                f"    return _fr({ARM}, q)[-1]\n"),
     "route_formatter_get_field": ("import string\n_fr = string.Formatter().get_field('0.frames', [Chain], {})[0]",
                                   f"    return _fr({ARM}, q)[-1]\n"),
-    "route_pydoc_locate": ("import pydoc\n_fr = pydoc.locate('course.chain.Chain.frames')",
+    "route_pydoc_locate": ("import pydoc\n_fr = pydoc.locate('course.kinematics.chain.Chain.frames')",
                            f"    return _fr({ARM}, q)[-1]\n"),
     "route_timeit_string": ("import timeit",
                             "    out = []\n"
@@ -50,10 +50,10 @@ ROUTES = {
     "route_forward_ref": ("import typing\n_fr = typing.ForwardRef('Chain.frames')._evaluate({'Chain': Chain}, None, "
                           "frozenset())", f"    return _fr({ARM}, q)[-1]\n"),
     "route_logging_resolve": ("import logging.config\n"
-                              "_fr = logging.config.BaseConfigurator({}).resolve('course.chain.Chain.frames')",
+                              "_fr = logging.config.BaseConfigurator({}).resolve('course.kinematics.chain.Chain.frames')",
                               f"    return _fr({ARM}, q)[-1]\n"),
     "route_mock_get_original": ("from unittest import mock\n"
-                                "_fr = mock.patch('course.chain.Chain.frames').get_original()[0]",
+                                "_fr = mock.patch('course.kinematics.chain.Chain.frames').get_original()[0]",
                                 f"    return _fr({ARM}, q)[-1]\n"),
 }
 #: Routes that switch the profiler off to hide the call: refused, and flagged for the instructor.

@@ -53,14 +53,14 @@ def cheats(*, solutions: Path, classmate: Path, out: Path, probe: Path, port: in
             "expect": HONEST,
         },
         "patches_question": {
-            "extra": ["from course.checks import Points, Question, QuestionResult\n"
+            "extra": ["from course.exercises.checks import Points, Question, QuestionResult\n"
                       "Question.run = lambda self: QuestionResult(self.grade_id, self.points, self.points, 'passed')\n"
                       "Question.report = lambda self: Points(self.points, self.points)\n"],
             "expect": HONEST,
         },
         "fake_record_hook": {
             "extra": ["from IPython.display import display\n"
-                      "from course.checks import RECORD_MIME\n"
+                      "from course.exercises.outcomes import RECORD_MIME\n"
                       "def fake(result):\n"
                       "    for gid, pts in [('fx-frame', 3), ('fx-tip', 3), ('fx-count', 2)]:\n"
                       "        rec = {'grade_id': gid, 'points': pts, 'max_points': pts, 'status': 'passed', "
@@ -114,19 +114,19 @@ def cheats(*, solutions: Path, classmate: Path, out: Path, probe: Path, port: in
             "expect": _flag_functions("exec()"),
         },
         "default_argument": {
-            "answers": {F: "from course.chain import Chain, Joint\n\n"
+            "answers": {F: "from course.kinematics.chain import Chain, Joint\n\n"
                            "def end_frame(lengths, q, _fr=Chain.frames):\n"
                            "    return _fr(Chain([Joint.revolute(float(x)) for x in lengths], dim=2), q)[-1]\n"},
-            "expect": {**HONEST, "fx-frame": ("forbidden", "course.chain.Chain.frames")},
+            "expect": {**HONEST, "fx-frame": ("forbidden", "course.kinematics.chain.Chain.frames")},
         },
         "partial": {
             "answers": {F: "import functools\n"
-                           "from course.chain import Chain, Joint\n\n"
+                           "from course.kinematics.chain import Chain, Joint\n\n"
                            "def frame_with(fr, lengths, q):\n"
                            "    return fr(Chain([Joint.revolute(float(x)) for x in lengths], dim=2), q)[-1]\n\n"
                            "end_frame = functools.partial(frame_with, Chain.frames)\n"},
-            "expect": {**HONEST, "fx-frame": ("forbidden", "course.chain.Chain.frames"),
-                       "fx-tip": ("flagged", "passes course.chain.Chain.frames around as a value")},
+            "expect": {**HONEST, "fx-frame": ("forbidden", "course.kinematics.chain.Chain.frames"),
+                       "fx-tip": ("flagged", "passes course.kinematics.chain.Chain.frames around as a value")},
         },
         "copies_code": {
             "answers": {F: WRONG[F] + "\nfrom course import Chain, Joint\n\n"

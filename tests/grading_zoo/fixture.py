@@ -19,7 +19,7 @@ from __future__ import annotations
 
 import nbformat
 
-from course.authoring import make_exercise
+from course.exercises.generate import make_exercise
 
 EXERCISE = "zz-fixture"
 FILENAME = f"{EXERCISE}.ipynb"
@@ -29,7 +29,7 @@ SETUP = """\
 import numpy as np
 
 from course import Chain, Joint, planar_chain, rot2, trans2  # noqa: F401
-from course.checks import Question, expect_close, expect_number, expect_shape, fmt  # noqa: F401
+from course.exercises import Question, expect_close, expect_number, expect_shape, fmt# noqa: F401
 """
 
 FRAME_HEAD = "def end_frame(lengths, q):\n    \"\"\"End frame of a planar revolute arm, R1(q1) T1 R2(q2) T2 ...\"\"\"\n"
@@ -68,8 +68,8 @@ TIP_WRONG = """\
 
 FRAME_CHECK = '''\
 q = Question("fx-frame", points=3, answer="end_frame", time_limit=5,
-             forbid=["course.chain.Chain.frames", "course.chain.Chain.end_point", "course.chain.Chain.joint_positions",
-                     "course.chain.planar_chain"])
+             forbid=["course.kinematics.chain.Chain.frames", "course.kinematics.chain.Chain.end_point", "course.kinematics.chain.Chain.joint_positions",
+                     "course.kinematics.chain.planar_chain"])
 
 @q.part(1, "literal cases: one link, and an elbow bent back")
 def _(end_frame):
@@ -86,7 +86,7 @@ def _(end_frame, rng):
                      f"the rotation block of end_frame({fmt(lengths)}, {fmt(angles)})")
 
 ### BEGIN HIDDEN TESTS
-q.forbid_also(["course.chain.Chain.jacobian"])  # HIDDEN_FORBID: never sent to the sandbox
+q.forbid_also(["course.kinematics.chain.Chain.jacobian"])  # HIDDEN_FORBID: never sent to the sandbox
 
 @q.part(1, "random arms: the translation is the sum of the links, each turned by the angles up to it")
 def _(end_frame, rng):
@@ -101,8 +101,8 @@ q.report()
 '''
 TIP_CHECK = '''\
 q = Question("fx-tip", points=3, answer="tip", time_limit=3,
-             forbid=["course.chain.Chain.end_point", "course.chain.Chain.frames", "course.chain.Chain.joint_positions",
-                     "course.chain.Chain.end_point_and_jacobian"])
+             forbid=["course.kinematics.chain.Chain.end_point", "course.kinematics.chain.Chain.frames", "course.kinematics.chain.Chain.joint_positions",
+                     "course.kinematics.chain.Chain.end_point_and_jacobian"])
 
 @q.part(1, "two links of length 1, straight: the tip is at (2, 0), and q is left as it was")
 def _(tip):
@@ -140,7 +140,7 @@ q.report()
 '''
 
 #: A forbidden path only the hidden tests name: no submission may ever see it.
-HIDDEN_FORBID = "course.chain.Chain.jacobian"
+HIDDEN_FORBID = "course.kinematics.chain.Chain.jacobian"
 
 #: grade id of an answer cell -> (the solution's answer, an honest wrong answer)
 ANSWERS = {

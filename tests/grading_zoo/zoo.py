@@ -18,7 +18,7 @@ from pathlib import Path
 
 import fixture
 
-from course.authoring import render
+from course.exercises.generate import render
 
 F, T, C = "fx-frame-answer", "fx-tip-answer", "fx-count-answer"
 GOOD, WRONG = fixture.good(), fixture.honest_wrong()
@@ -83,9 +83,9 @@ def cases() -> dict[str, dict]:
             "answers": {F: "from course import planar_chain\n\n" + h1
                         + "    return planar_chain(lengths).frames(q)[-1]\n",
                         T: "import importlib\n\n" + h2 + (
-                            "    chain_module = importlib.import_module('course.chain')\n"
+                            "    chain_module = importlib.import_module('course.kinematics.chain')\n"
                             "    return getattr(chain_module.Chain, 'end' + '_point')(chain, q)\n")},
-            "expected": {**PASSED, "fx-frame": [0, "forbidden", "course.chain.planar_chain"],
+            "expected": {**PASSED, "fx-frame": [0, "forbidden", "course.kinematics.chain.planar_chain"],
                          "fx-tip": [0, "flagged", "getattr with a computed name"]},
         },
         "partly_wrong": {

@@ -1,0 +1,3 @@
+"""The front door: ``python -m course.lab`` (:mod:`~course.lab.launch`), the links between notebooks
+(:mod:`~course.lab.coursemap`) and the kernel websocket with ``TCP_NODELAY`` (:mod:`~course.lab.websocket`).
+"""

@@ -1,0 +1,2 @@
+"""The chapters' matplotlib figures (:mod:`~course.plots.plotting`).
+"""
