@@ -2,14 +2,16 @@
 
 The fast tests build the release into a temporary folder and check what it holds, that the
 scan finds no answer in it, and that the scan does find a line planted where it must not
-be. The slow ones (minutes; marked ``slow``) install the release in a fresh venv from the
-package index, run its course command as root and as a normal user (``setpriv``, a
+be. The slow ones (minutes; marked ``slow``) install the release in a venv of its own from the
+package index (kept between runs while the release's dependencies stay the same, see
+:func:`_release_venv`), run its course command as root and as a normal user (``setpriv``, a
 temporary HOME), and run its test command. ``COURSE_SKIP_SLOW=1`` skips them, except under
 CI (``COURSE_REQUIRE_BROWSER=1``), where they always run.
 """
 
 from __future__ import annotations
 
+import hashlib
 import json
 import os
 import re
@@ -275,9 +277,40 @@ def _open_tree(path: Path) -> Path:
     return path
 
 
+#: Where the release's venv is kept between runs (the dependencies take a minute or more to install). One venv per
+#: set of the release's dependencies and interpreter; ``COURSE_FRESH_VENV=1`` builds a new one anyway.
+VENV_CACHE = Path(os.environ.get("COURSE_RELEASE_VENV_CACHE", "/var/tmp/ik-course-release-venvs"))
+
+
+def _venv_key(course: Path, python: str) -> str:
+    """The release's dependencies (its ``[project]`` table) and the interpreter, hashed."""
+    text = (course / "pyproject.toml").read_text(encoding="utf-8")
+    project = text[text.index("[project]"):text.index("\n[tool.")]
+    version = subprocess.run([python, "-c", "import sys; print(sys.version)"], capture_output=True, text=True,
+                             check=True).stdout
+    return hashlib.sha256("\0".join((project, os.path.realpath(python), version)).encode()).hexdigest()[:16]
+
+
+def _release_venv(course: Path, python: str) -> tuple[Path, bool]:
+    """A venv for the release: the kept one when its dependencies are the same, else a new one (``True``)."""
+    folder = VENV_CACHE / _venv_key(course, python)
+    if (folder / "complete").is_file() and os.environ.get("COURSE_FRESH_VENV", "") in ("", "0"):
+        return folder / "venv", False
+    for old in VENV_CACHE.glob("*") if VENV_CACHE.is_dir() else ():
+        shutil.rmtree(old, ignore_errors=True)  # another set of dependencies: no longer needed
+    folder.mkdir(parents=True)
+    for d in (VENV_CACHE, folder):
+        d.chmod(0o755)  # the normal user runs the same venv
+    subprocess.run([python, "-m", "venv", str(folder / "venv")], check=True, capture_output=True, timeout=300)
+    return folder / "venv", True
+
+
 @pytest.fixture(scope="module")
 def installed(release):
-    """The release copied to a world-readable folder and installed with its test extra in a fresh venv."""
+    """The release copied to a world-readable folder and installed with its test extra in a venv of its own.
+
+    The venv's dependencies come from the package index the first time; later runs with the same dependencies keep
+    the venv and install the release into it again (``pip install -e .[test]``, which checks every requirement)."""
     _slow_allowed()
     base = Path(tempfile.mkdtemp(prefix="course-release-"))
     try:
@@ -286,14 +319,16 @@ def installed(release):
         shutil.copytree(release.path, course)
         shared = _python_for_everyone()  # one venv for root and the normal user, where a Python allows it
         python = shared or sys.executable
-        venv = base / "venv"
-        subprocess.run([python, "-m", "venv", str(venv)], check=True, capture_output=True, timeout=300)
+        venv, fresh = _release_venv(course, python)
         vpy = str(venv / "bin" / "python")
         env = {k: v for k, v in os.environ.items() if k not in ("PYTHONPATH", "VIRTUAL_ENV")}
         proc = subprocess.run([vpy, "-m", "pip", "install", "--quiet", "-e", f"{course}[test]"], cwd=course, env=env,
                               capture_output=True, text=True, timeout=1800)
+        if proc.returncode != 0:
+            shutil.rmtree(venv.parent, ignore_errors=True)
         assert proc.returncode == 0, f"pip install of the release failed:\n{proc.stdout[-3000:]}\n{proc.stderr[-3000:]}"
-        yield {"base": base, "course": course, "python": vpy, "shared": shared is not None}
+        (venv.parent / "complete").write_text("the release's dependencies are installed\n")
+        yield {"base": base, "course": course, "python": vpy, "shared": shared is not None, "fresh_venv": fresh}
     finally:
         shutil.rmtree(base, ignore_errors=True)
 
