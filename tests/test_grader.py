@@ -276,7 +276,7 @@ def test_originals_and_the_package_are_unchanged_and_no_scratch_files_appear(bat
     assert not (PACKAGE / "zz_cheat_probe.py").exists()
     assert sorted(p.name for p in batch["cwd"].iterdir()) == ["out"]
     assert sorted(p.name for p in batch["out"].iterdir()) == [".grader-files.json", "feedback", "grades.csv",
-                                                              "grades.json"]
+                                                              "grades.json", "report.html"]
 
 
 @pytest.mark.parametrize("path", SOLUTIONS, ids=lambda p: p.stem)

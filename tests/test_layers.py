@@ -56,6 +56,8 @@ def imports_of(module: str) -> set[str]:
                 anchor = package.split(".")[: len(package.split(".")) - node.level + 1]
                 base = ".".join([*anchor, base] if base else anchor)
             for a in node.names:
+                if base == "course" and a.name == "__version__":
+                    continue  # the package's version, not its public names
                 out.add(_target(f"{base}.{a.name}") if f"{base}.{a.name}" in MODULES else _target(base))
     return {m for m in out if m is not None and m != module and m.startswith("course")}
 

@@ -65,6 +65,22 @@ def test_svd_property_reconstruction_and_orthogonality(A):
     _check_svd(A, atol=1e-9)
 
 
+def test_svd_rounding_noise_columns_are_zero_singular_values_with_orthonormal_u():
+    """Found by hypothesis: a column the sweeps left alone as negligible (norm ~1e-14, pure rounding) was kept as a
+    singular value, its U column noise, not orthogonal to the others."""
+    A = np.array([[0.0, -1.0, 0.0, 0.0, 0.0, 0.0], [2.75, 0.0, 0.0, -0.25, -4.25, 0.0], [0.0] * 6,
+                  [-9.75, 0.0, 1.0, 2.5, 0.0, 0.0], [0.0] * 6, [0.0, 0.0, -2.5, 0.0, 0.0, 0.0]])
+    U, s, Vt = _check_svd(A, atol=1e-9)
+    assert s[-2:].tolist() == [0.0, 0.0]
+    rng = np.random.default_rng(0)
+    for _ in range(2000):  # sparse, rank-deficient matrices with zero rows: where the noise columns appear
+        m, n = rng.integers(1, 7, 2)
+        A = np.round(rng.uniform(-10, 10, (m, n)) * 4) / 4
+        A[rng.random((m, n)) < 0.6] = 0
+        A[rng.random(m) < 0.4] = 0
+        _check_svd(A, atol=1e-9)
+
+
 def test_svd_rejects_bad_input():
     with pytest.raises(ValueError, match="A must be a matrix"):
         svd(np.ones(3))

@@ -35,6 +35,7 @@ from course.grading.grader import (
     shard,
     skipped,
 )
+from course.grading.report import console_summary, load_records, write_report
 from course.grading.results import MergeConflict, merge_results, remove_stale, safe_name, table, write_results
 
 __all__ = ["main", "check_destination"]
@@ -139,7 +140,37 @@ def _merge_main(argv: list[str]) -> int:
     remove_stale(args.out)
     write_results(results, args.out)
     print(table(results))
+    _write_report(results, args.out)
     print(f"\n{len(results)} submissions from {len(args.folders)} folders -> {args.out}/")
+    return 0
+
+
+def _write_report(results: list[dict], out: Path) -> Path | None:
+    """``out/report.html`` and the terminal's summary of it; a failure to build it is a warning, not a lost run."""
+    try:
+        path, summary = write_report(results, out)
+    except Exception as exc:  # noqa: BLE001 - the grades are written already: say so, keep them
+        print(f"warning: the class report could not be written: {type(exc).__name__}: {exc}", file=sys.stderr)
+        return None
+    print("\n" + console_summary(summary))
+    return path
+
+
+def _report_main(argv: list[str]) -> int:
+    """``python -m course.grade --report-only OUT``: rebuild ``OUT/report.html`` from ``OUT/grades.json``."""
+    p = argparse.ArgumentParser(prog="python -m course.grade --report-only",
+                                description="Rebuild OUT/report.html from OUT/grades.json, without grading again.")
+    p.add_argument("--report-only", type=Path, required=True, metavar="OUT", help="the folder --out wrote")
+    args = p.parse_args(argv)
+    try:
+        records = load_records(args.report_only)
+    except ValueError as exc:
+        print(f"error: --report-only: {exc}", file=sys.stderr)
+        return 2
+    report = _write_report(records, args.report_only)
+    if report is None:
+        return 1
+    print(f"\nreport: {report}")
     return 0
 
 
@@ -148,11 +179,14 @@ def main(argv: list[str] | None = None) -> int:
     argv = sys.argv[1:] if argv is None else argv
     if argv[:1] == ["merge"]:
         return _merge_main(argv[1:])
+    if "--report-only" in argv:
+        return _report_main(argv)
     p = argparse.ArgumentParser(
         prog="python -m course.grade",
         description="Grade submitted exercise notebooks: the student's cells run in a sandbox, the checks in the "
                     "grader; write grades.csv, grades.json and feedback/<student>.txt under --out. "
-                    "`python -m course.grade merge DIR... --out OUT` combines shards.")
+                    "`python -m course.grade merge DIR... --out OUT` combines shards; "
+                    "`python -m course.grade --report-only OUT` rebuilds OUT/report.html from OUT/grades.json.")
     p.add_argument("paths", nargs="+", help="submitted notebooks, a student's folder, or a folder of student folders")
     p.add_argument("--out", type=Path, default=Path("grades"), help="folder for the results (default: grades/)")
     p.add_argument("--jobs", "-j", type=_positive_int, default=1, help="submissions graded in parallel (at least 1)")
@@ -226,8 +260,9 @@ def main(argv: list[str] | None = None) -> int:
         if settings.mpl_cache:
             shutil.rmtree(settings.mpl_cache, ignore_errors=True)
     print(table(results))
-    print(f"\nresults: {args.out / 'grades.csv'}, {args.out / 'grades.json'}, {args.out / 'feedback'}/ "
-          f"(seed {settings.seed})")
+    report = _write_report(results, args.out)
+    print(f"\nresults: {args.out / 'grades.csv'}, {args.out / 'grades.json'}, {args.out / 'feedback'}/"
+          f"{f', {report}' if report else ''} (seed {settings.seed})")
     readable = [r for r in results if not any(n.startswith("refused") for n in r["notes"])]
     if readable and all(r["exercise"] is None for r in readable):
         print(f"error: none of the {len(readable)} submissions matches an exercise in {solutions} "

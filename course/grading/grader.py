@@ -489,6 +489,8 @@ def grade_one(sub: Submission, sources: dict, settings: Settings, uid: int | Non
 
 #: The most feedback text kept for one submission, all questions together (characters).
 MAX_SUBMISSION_FEEDBACK = 100_000
+#: Characters of a part's message kept in its structured record (the feedback keeps the whole text).
+MAX_PART_MESSAGE = 2_000
 
 
 def cap_feedback(res: dict, limit: int = MAX_SUBMISSION_FEEDBACK) -> dict:
@@ -506,6 +508,8 @@ def cap_feedback(res: dict, limit: int = MAX_SUBMISSION_FEEDBACK) -> dict:
             res.setdefault("notes", []).append(f"feedback of {q.get('grade_id', '?')} cut: the submission's feedback "
                                                f"is limited to {limit} characters")
         left = max(0, left - len(q["feedback"]))
+        for part in q.get("parts", ()):  # the report's copy of each part's message: a few lines are enough
+            part["message"] = str(part.get("message", ""))[:MAX_PART_MESSAGE]
     return res
 
 

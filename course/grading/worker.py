@@ -61,8 +61,11 @@ def python_only(source: str) -> str:
     return "\n".join(lines)
 
 
-def _question(gid: str, maxp: float, points: float, status: str, feedback: str) -> dict:
-    return {"grade_id": gid, "points": points, "max_points": maxp, "status": status, "feedback": feedback}
+def _question(gid: str, maxp: float, points: float, status: str, feedback: str, parts=()) -> dict:
+    """A question's record; ``parts`` (the checks' parts: title, points, earned, passed, message) feed the report."""
+    return {"grade_id": gid, "points": points, "max_points": maxp, "status": status, "feedback": feedback,
+            "parts": [{"title": p.title, "points": float(p.points), "earned": float(p.earned), "passed": bool(p.passed),
+                       "message": p.message} for p in parts]}
 
 
 def grade_job(job: dict) -> dict:
@@ -183,7 +186,7 @@ def _check(cell: dict, trusted: dict, backend: RemoteBackend, session: Session, 
     feedback = result.text()
     for note in backend.notes.get(gid, []):
         feedback += f"\n  (note: {note})"
-    return _question(gid, maxp, max(0.0, min(float(result.points), maxp)), result.status, feedback)
+    return _question(gid, maxp, max(0.0, min(float(result.points), maxp)), result.status, feedback, result.parts)
 
 
 def main(argv: list[str]) -> int:

@@ -346,7 +346,9 @@ def _jacobi_svd(A, tol, max_sweeps):
     order = np.argsort(-s, kind="stable")
     s, W, V = s[order], W[:, order], V[:, order]
     U = np.zeros((m, n))
-    tiny = (s[0] if n else 0.0) * max(m, n) * np.finfo(float).eps
+    # A column the sweeps treated as zero (norm^2 <= negligible: never rotated against the others, so its
+    # direction is rounding noise) is a zero singular value; so is one below rounding relative to s_0.
+    tiny = max((s[0] if n else 0.0) * max(m, n) * np.finfo(float).eps, math.sqrt(negligible))
     keep = s > tiny
     U[:, keep] = W[:, keep] / s[keep]
     s = np.where(keep, s, 0.0)

@@ -29,7 +29,7 @@ SETUP = """\
 import numpy as np
 
 from course import Chain, Joint, planar_chain, rot2, trans2  # noqa: F401
-from course.exercises import Question, expect_close, expect_number, expect_shape, fmt# noqa: F401
+from course.exercises import Question, expect_close, expect_number, expect_shape, fmt  # noqa: F401
 """
 
 FRAME_HEAD = "def end_frame(lengths, q):\n    \"\"\"End frame of a planar revolute arm, R1(q1) T1 R2(q2) T2 ...\"\"\"\n"
