@@ -31,8 +31,15 @@ no slower than 1.5x the plain loop without the clamp (like for like: same proble
 tolerance, the same damping rule), and ``solve_many(method="dls")`` within 2x of the plain
 batched loop; medians over every target.
 
+A second reference, ``fast plain loop``, is the loop a user would write to converge as fast as
+the best library (Chan's damping lambda^2 = |E|^2 / 2, as robotics-toolbox's ``ik_LM``; 5-7
+iterations here): beside it a call's fixed cost shows, and so does ``start on the target``, a
+solve of 0 iterations. Issue 22's table compares them; ``--guard`` (run by ``.ci/run``) prints it
+for dls alone and exits 1 when ``solve(method="dls", max_step=None)`` is over 2.5x the fast loop.
+
 Run:  python benchmarks/bench_solvers.py            (1000 targets per N; several minutes)
       python benchmarks/bench_solvers.py --quick    (300 targets per N)
+      python benchmarks/bench_solvers.py --guard    (CI's regression guard: dls, 300 targets per N)
 """
 
 from __future__ import annotations
@@ -40,6 +47,7 @@ from __future__ import annotations
 import argparse
 import os
 import platform
+import sys
 import time
 import warnings
 
@@ -48,6 +56,9 @@ import numpy as np
 from course import METHODS, planar_chain, solve, solve_many
 
 NS = (2, 7, 20, 50)
+FAST = "fast plain loop (Chan damping, no clamp)"
+ZERO, ZERO_FAST = "solve dls, start on the target", "fast plain loop, start on the target"
+GUARD = 2.5  # --guard fails past this ratio of solve(dls, max_step=None) to the fast plain loop (issue 22)
 SOLVE_BAR, BATCH_BAR = 1.5, 2.0  # issue 13
 clock = time.process_time  # CPU time of this process: robust to other processes sharing the machine
 TOL = 1e-6
@@ -94,6 +105,31 @@ def plain_dls(lengths, t, q, tol=TOL, max_iter=MAX_ITER, max_step=MAX_STEP, damp
         if m > max_step:
             L *= max_step / m
         q += L
+    return q, max_iter
+
+
+def plain_dls_fast(lengths, t, q, tol=TOL, max_iter=MAX_ITER):
+    """The loop a user would write to converge as fast as the best library: DLS with Chan's damping
+    lambda^2 = |E|^2 / 2 (robotics-toolbox's ``ik_LM``), in its 2x2 dual form, no clamp, nothing else.
+
+    Returns (q, iterations); 5-7 iterations on this problem, so a solver's fixed cost per call shows.
+    """
+    q = q.copy()
+    tx, ty = float(t[0]), float(t[1])
+    tol2 = tol * tol
+    for k in range(max_iter + 1):
+        th = np.cumsum(q)
+        rx = np.cumsum((lengths * np.cos(th))[::-1])[::-1]  # the end's x minus joint i's: J[1, i]
+        ry = np.cumsum((lengths * np.sin(th))[::-1])[::-1]  # the end's y minus joint i's: -J[0, i]
+        ex, ey = tx - rx[0], ty - ry[0]
+        e2 = ex * ex + ey * ey
+        if e2 < tol2 or k == max_iter:
+            return q, k
+        lam2 = 0.5 * e2
+        a, b, d = ry @ ry + lam2, -(ry @ rx), rx @ rx + lam2  # J J^T + lambda^2 I
+        det = a * d - b * b
+        y0, y1 = (d * ex - b * ey) / det, (a * ey - b * ex) / det
+        q += rx * y1 - ry * y0  # J^T y
     return q, max_iter
 
 
@@ -186,6 +222,7 @@ def bench_N(N, B, n_ikpy, methods, repeat=3):
             return r.q, r.iterations
         solvers["solve dls, max_step=None"] = run_free
         solvers["plain loop, max_step=None"] = lambda t, q: plain_dls(lengths, t, q, max_step=np.inf)
+        solvers[FAST] = lambda t, q: plain_dls_fast(lengths, t, q)
     out = {name: ([], [], []) for name in solvers}
     for b in range(B):  # interleaved: every solver on this target, in turn
         for name, fn in solvers.items():
@@ -196,6 +233,18 @@ def bench_N(N, B, n_ikpy, methods, repeat=3):
             out[name][1].append(q)
             out[name][2].append(it)
     rows = [stats(name, *out[name], arm, targets) for name in solvers]
+    if "dls" in methods:  # a start on the target: 0 iterations, the fixed cost of a call alone
+        ends = [out["solve dls, max_step=None"][1][b] for b in range(B)]
+        zero = {ZERO: lambda t, q: solve(arm, t, q, method="dls", max_step=None, record_history=False),
+                ZERO_FAST: lambda t, q: plain_dls_fast(lengths, t, q)}
+        times = {name: [] for name in zero}
+        for b in range(B):
+            on_target = arm.end_point(ends[b])
+            for name, fn in zero.items():
+                t0 = clock()
+                fn(on_target, ends[b])
+                times[name].append(clock() - t0)
+        rows += [stats(name, times[name], ends, [0] * B, arm, arm.end_point(np.asarray(ends))) for name in zero]
     ik = ikpy_solver(N)
     if ik is not None and n_ikpy:
         ts, qs = [], []
@@ -234,7 +283,11 @@ def main(argv=None):
     parser.add_argument("--targets", type=int, default=None, help="targets per N (overrides --quick)")
     parser.add_argument("--methods", default=",".join(METHODS), help="comma-separated methods")
     parser.add_argument("--ns", default=",".join(map(str, NS)), help="comma-separated chain sizes")
+    parser.add_argument("--guard", action="store_true",
+                        help=f"CI's short form: dls only, 300 targets, exit 1 past {GUARD}x the fast plain loop")
     args = parser.parse_args(argv)
+    if args.guard:
+        args.methods, args.quick = "dls", True
     B = args.targets or (300 if args.quick else 1000)
     methods = [m for m in args.methods.split(",") if m]
     ns = [int(n) for n in args.ns.split(",") if n]
@@ -244,6 +297,7 @@ def main(argv=None):
     print("|---|---|---|---|---|---|---|---|")
     batch_lines = []
     bars = []
+    fast_bars = []
     for N in ns:
         n_ikpy = min(B, {2: 100, 3: 100, 7: 50, 20: 20}.get(N, 10))
         if args.quick:
@@ -252,9 +306,13 @@ def main(argv=None):
         plain = rows[0]["median"]
         # rows without the clamp are compared with the plain loop without the clamp
         plain_free = next((r["median"] for r in rows if r["name"] == "plain loop, max_step=None"), plain)
+        fast = next((r["median"] for r in rows if r["name"] == FAST), None)
+        zero_fast = next((r["median"] for r in rows if r["name"] == ZERO_FAST), None)
         ikpy = next((r["median"] for r in rows if r["name"].startswith("ikpy")), None)
         for r in rows:
-            vs_plain = f"{r['median'] / (plain_free if r['name'].endswith('max_step=None') else plain):.2f}x"
+            reference = {ZERO: zero_fast, FAST: fast}.get(r["name"])
+            reference = reference or (plain_free if r["name"].endswith("max_step=None") else plain)
+            vs_plain = f"{r['median'] / reference:.2f}x"
             vs_ikpy = "" if ikpy is None or r["name"].startswith("ikpy") else f"{ikpy / r['median']:.0f}x faster"
             it = "" if np.isnan(r["iters"]) else f"{r['iters']:.0f}"
             print(f"| {N} | {r['name']} | {100 * r['success']:.1f}% | {fmt_us(r['median'])} | {fmt_us(r['p95'])} "
@@ -267,6 +325,9 @@ def main(argv=None):
         many = next((r["median"] for r in batch if r["name"] == "solve_many dls"), None)
         if single is not None and many is not None:
             bars.append((N, single / plain_free, many / ref))
+        zero = next((r["median"] for r in rows if r["name"] == ZERO), None)
+        if single is not None and fast is not None:
+            fast_bars.append((N, single / fast, zero, zero / zero_fast))
     print()
     print("Batched (time per target = batch time / B):")
     print()
@@ -284,7 +345,25 @@ def main(argv=None):
         for N, single, many in bars:
             print(f"| {N} | {single:.2f}x | {'yes' if single <= SOLVE_BAR else 'NO'} | {many:.2f}x "
                   f"| {'yes' if many <= BATCH_BAR else 'NO'} |")
+    if fast_bars:
+        print()
+        print(f"Issue 22's bars: solve dls (max_step=None) / the fast plain loop <= {SOLVE_BAR}x; a 0-iteration solve "
+              f"<= 25 us. The guard (--guard, in CI) fails past {GUARD}x.")
+        print()
+        print("| N | solve / fast plain | within 1.5x | within the guard | 0-iteration solve us | vs the fast loop's |")
+        print("|---|---|---|---|---|---|")
+        for N, ratio, zero, zero_ratio in fast_bars:
+            print(f"| {N} | {ratio:.2f}x | {'yes' if ratio <= SOLVE_BAR else 'NO'} | {'yes' if ratio <= GUARD else 'NO'} "
+                  f"| {fmt_us(zero)} | {zero_ratio:.1f}x |")
+    if args.guard:
+        over = [(N, round(ratio, 2)) for N, ratio, _, _ in fast_bars if ratio > GUARD]
+        if over or not fast_bars:
+            print(f"\nguard: solve(method='dls', max_step=None) is over {GUARD}x the fast plain loop at (N, ratio) "
+                  f"{over}: a regression of the single solve", file=sys.stderr)
+            return 1
+        print(f"\nguard: every N within {GUARD}x the fast plain loop")
+    return 0
 
 
 if __name__ == "__main__":
-    main()
+    sys.exit(main())
