@@ -7,7 +7,7 @@ playgrounds. A click casts the ray through the pixel (``ray_through_pixel``) and
 - the primitive hit is drawn in red, the other nodes on its path in the hierarchy in orange,
   and the hierarchy is listed beside the canvas with the path marked;
 - the bounding boxes are drawn as ``pick`` used them (:func:`course.interactive.pick_trace.trace_pick`):
-  green where the ray went in, orange where it missed (the subtree below was skipped), grey
+  green where the ray went in, purple where it missed (the subtree below was skipped), grey
   where they were never tested, with the counts in the readout;
 - in 3D the ray itself is drawn; drag empty space to turn the view and see it from the side;
 - the "GL_SELECT" toggle shows the emulation of OpenGL's selection mode for the same click
@@ -51,7 +51,7 @@ PICK_STYLES = {
     "hit": {"stroke": "#d62728", "width": 3},
     "selected": {"stroke": "#1f77b4", "width": 2.5},
     "box_hit": {"stroke": "#2ca02c", "width": 1, "dash": [5, 3]},
-    "box_missed": {"stroke": "#ff7f0e", "width": 1, "dash": [5, 3]},
+    "box_missed": {"stroke": "#9467bd", "width": 1, "dash": [5, 3]},  # purple: orange is the path
     "box_skipped": {"stroke": "#c8c8c8", "width": 1, "dash": [2, 3]},
     "ray": {"stroke": "#d62728", "width": 1.5},
     "eye": {"fill": "#111111"},
