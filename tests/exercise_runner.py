@@ -7,6 +7,7 @@ answer of tests/mistakes/ loses visible points with feedback that names its symp
 from __future__ import annotations
 
 import contextlib
+import importlib.util
 import io
 import os
 from pathlib import Path
@@ -66,3 +67,30 @@ def run_checks(path: Path, answers: dict[str, str] | None = None) -> tuple[dict,
 def answer_sources(path: Path) -> dict[str, str]:
     """Answer grade_id -> the solution's source of that cell."""
     return {nbgrader_meta(c)["grade_id"]: c.source for c in cells(path) if nbgrader_meta(c).get("solution")}
+
+
+def load_mistakes() -> dict[str, list[dict]]:
+    """Notebook name -> the plausible one-mistake answers of tests/mistakes/ (each entry checked for its keys)."""
+    out: dict[str, list[dict]] = {}
+    for path in sorted((ROOT / "tests" / "mistakes").glob("[0-9][0-9]_*.py")):
+        spec = importlib.util.spec_from_file_location(f"mistakes_{path.stem}", path)
+        module = importlib.util.module_from_spec(spec)
+        spec.loader.exec_module(module)
+        for m in module.MISTAKES:
+            missing = {"name", "cell", "old", "new", "question", "symptom"} - set(m)
+            assert not missing, f"{path.name}: mistake {m.get('name')!r} lacks {sorted(missing)}"
+        out[module.NOTEBOOK] = module.MISTAKES
+    return out
+
+
+def answers_with(solution: Path, mistake: dict | None = None) -> dict[str, str]:
+    """The solution's answer sources (grade_id -> source), with ``mistake`` (an entry of tests/mistakes/) made."""
+    answers = answer_sources(solution)
+    if mistake is not None:
+        source = answers[mistake["cell"]]
+        if mistake["old"] is None:
+            answers[mistake["cell"]] = mistake["new"]
+        else:
+            assert mistake["old"] in source, f"{mistake['name']}: {mistake['old']!r} is not in the solution any more"
+            answers[mistake["cell"]] = source.replace(mistake["old"], mistake["new"])
+    return answers

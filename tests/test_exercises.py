@@ -9,7 +9,6 @@ every notebook to the exercise conventions of INSTRUCTORS.md ("Writing exercises
 from __future__ import annotations
 
 import difflib
-import importlib.util
 import io
 import re
 import tokenize
@@ -20,7 +19,7 @@ import pytest
 from course.exercises.forbid import unresolved
 from course.exercises.generate import nbgrader_meta, solution_regions
 
-from .exercise_runner import ROOT, answer_sources, cells, run_checks
+from .exercise_runner import ROOT, answer_sources, answers_with, cells, load_mistakes, run_checks
 
 SOLUTIONS = sorted((ROOT / "solutions").glob("*.ipynb"))
 CHAPTERS = sorted((ROOT / "notebooks").glob("[0-9][0-9]-*.ipynb"))
@@ -28,20 +27,7 @@ HEADER = re.compile(r"^## Question (\d+) \((\d+(?:\.\d+)?) points?, (warm-up|cor
                     re.MULTILINE)
 
 
-def _load_mistakes() -> dict[str, list[dict]]:
-    out: dict[str, list[dict]] = {}
-    for path in sorted((ROOT / "tests" / "mistakes").glob("[0-9][0-9]_*.py")):
-        spec = importlib.util.spec_from_file_location(f"mistakes_{path.stem}", path)
-        module = importlib.util.module_from_spec(spec)
-        spec.loader.exec_module(module)
-        for m in module.MISTAKES:
-            missing = {"name", "cell", "old", "new", "question", "symptom"} - set(m)
-            assert not missing, f"{path.name}: mistake {m.get('name')!r} lacks {sorted(missing)}"
-        out[module.NOTEBOOK] = module.MISTAKES
-    return out
-
-
-MISTAKES = _load_mistakes()
+MISTAKES = load_mistakes()
 CASES = [(nb, m) for nb, ms in MISTAKES.items() for m in ms]
 
 
@@ -71,14 +57,7 @@ def test_garbage_earns_nothing_and_every_failed_part_says_why(path):
 def test_a_plausible_mistake_loses_visible_points_and_names_its_symptom(notebook, mistake):
     solution = ROOT / "solutions" / f"{notebook}.ipynb"
     exercise = ROOT / "exercises" / f"{notebook}.ipynb"
-    answers = answer_sources(solution)
-    source = answers[mistake["cell"]]
-    if mistake["old"] is None:
-        answers[mistake["cell"]] = mistake["new"]
-    else:
-        assert mistake["old"] in source, f"{mistake['name']}: {mistake['old']!r} is not in the solution any more"
-        answers[mistake["cell"]] = source.replace(mistake["old"], mistake["new"])
-    results, _ = run_checks(exercise, answers)
+    results, _ = run_checks(exercise, answers_with(solution, mistake))
     r = results[mistake["question"]]
     visible = sum(p.points for p in r.parts) if r.parts else r.max_points
     assert r.points < visible, f"{mistake['name']} keeps every visible point:\n{r.text()}"

@@ -7,14 +7,12 @@ student per plausible one-mistake answer of ``tests/mistakes/`` (so each diagnos
 
 from __future__ import annotations
 
-import importlib.util
 import json
 import math
 import os
 import re
 import subprocess
 import sys
-from pathlib import Path
 
 import nbformat
 import numpy as np
@@ -23,28 +21,20 @@ import pytest
 from course.exercises.generate import nbgrader_meta
 from course.grading import report
 
-ROOT = Path(__file__).resolve().parents[1]
+from .exercise_runner import ROOT, answers_with, load_mistakes
+
 EXERCISES = ("01-forward-kinematics", "02-analytic-solutions")
 
 
-def _mistakes(notebook: str) -> list[dict]:
-    path = ROOT / "tests" / "mistakes" / f"{notebook.replace('-', '_')}.py"
-    spec = importlib.util.spec_from_file_location(f"report_{path.stem}", path)
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module.MISTAKES
+MISTAKES = load_mistakes()
 
 
-def _submission(notebook: str, edit: dict | None, blank: bool = False):
-    """The student version with the solution's answers (one of them edited by ``edit``), or blank."""
+def _submission(notebook: str, mistake: dict | None, blank: bool = False):
+    """The student version with the solution's answers (``mistake`` made in one of them), or blank."""
     exercise = nbformat.read(ROOT / "exercises" / f"{notebook}.ipynb", as_version=4)
     if blank:
         return exercise
-    solution = nbformat.read(ROOT / "solutions" / f"{notebook}.ipynb", as_version=4)
-    answers = {nbgrader_meta(c)["grade_id"]: c.source for c in solution.cells if nbgrader_meta(c).get("solution")}
-    if edit is not None:
-        source = answers[edit["cell"]]
-        answers[edit["cell"]] = edit["new"] if edit["old"] is None else source.replace(edit["old"], edit["new"])
+    answers = answers_with(ROOT / "solutions" / f"{notebook}.ipynb", mistake)
     for cell in exercise.cells:
         gid = nbgrader_meta(cell).get("grade_id")
         if gid in answers:
@@ -59,7 +49,7 @@ def graded_class(tmp_path_factory):
     for notebook in EXERCISES:
         students = [(f"{notebook[:2]}-solution-{k}", None, False) for k in range(3)]
         students.append((f"{notebook[:2]}-blank", None, True))
-        students += [(f"{notebook[:2]}-{m['name']}", m, False) for m in _mistakes(notebook)]
+        students += [(f"{notebook[:2]}-{m['name']}", m, False) for m in MISTAKES[notebook]]
         for student, edit, blank in students:
             folder = subs / student
             folder.mkdir(parents=True)

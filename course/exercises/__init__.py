@@ -12,27 +12,24 @@ tests, the self-check) and the assertions of :mod:`course.exercises.assertions`.
 
 from __future__ import annotations
 
-import importlib
+from course.exercises.assertions import (
+    CheckFailed,
+    Mistake,
+    describe_convergence,
+    diagnose,
+    expect,
+    expect_choice,
+    expect_close,
+    expect_number,
+    expect_raises,
+    expect_ranking,
+    expect_shape,
+    fail,
+    fmt,
+)
+from course.exercises.checks import Points, Question
+from course.exercises.outcomes import StudentError
 
-# name -> module (under course.exercises.), imported on first use so that the generator needs no numpy
-_AUTHOR_API = {
-    **dict.fromkeys(("Question", "Points"), "checks"),
-    **dict.fromkeys(("CheckFailed", "Mistake", "describe_convergence", "diagnose", "expect", "expect_choice",
-                     "expect_close", "expect_number", "expect_raises", "expect_ranking", "expect_shape", "fail",
-                     "fmt"), "assertions"),
-    **dict.fromkeys(("StudentError",), "outcomes"),
-}
-__all__ = sorted(_AUTHOR_API)
-
-
-def __getattr__(name: str):
-    module = _AUTHOR_API.get(name)
-    if module is None:
-        raise AttributeError(f"module 'course.exercises' has no attribute {name!r}")
-    value = getattr(importlib.import_module(f"course.exercises.{module}"), name)
-    globals()[name] = value
-    return value
-
-
-def __dir__():
-    return sorted(set(globals()) | set(__all__))
+__all__ = ["CheckFailed", "Mistake", "Points", "Question", "StudentError", "describe_convergence", "diagnose", "expect",
+           "expect_choice", "expect_close", "expect_number", "expect_raises", "expect_ranking", "expect_shape", "fail",
+           "fmt"]

@@ -148,20 +148,16 @@ def summarize(records: list[dict]) -> dict:
         course_scores[str(r["student"])][1] += float(r["max_total"])
     did_not_run, provenance = [], []
     for r in records:
-        who = anonymous[str(r["student"])]
-        where = f"{r.get('exercise') or Path(str(r.get('submission', ''))).name}"
+        who = {"student": anonymous[str(r["student"])], "student_name": str(r["student"]),
+               "where": r.get("exercise") or Path(str(r.get("submission", ""))).name}
         for q in r.get("questions", ()):
-            if q["status"] in DID_NOT_RUN:
-                did_not_run.append({"student": who, "student_name": str(r["student"]), "where": where,
-                                    "question": q["grade_id"], "status": q["status"],
-                                    "why": safe_text(q.get("feedback", ""), limit=300)})
-            elif q["status"] in PROVENANCE:
-                provenance.append({"student": who, "student_name": str(r["student"]), "where": where,
-                                   "question": q["grade_id"], "status": q["status"],
-                                   "why": safe_text(q.get("feedback", ""), limit=300)})
+            listed = did_not_run if q["status"] in DID_NOT_RUN else provenance if q["status"] in PROVENANCE else None
+            if listed is not None:
+                listed.append({**who, "question": q["grade_id"], "status": q["status"],
+                               "why": safe_text(q.get("feedback", ""), limit=300)})
         if not r.get("exercise"):
-            did_not_run.append({"student": who, "student_name": str(r["student"]), "where": where, "question": "",
-                                "status": "not graded", "why": safe_text("; ".join(r.get("notes", ())), limit=300)})
+            did_not_run.append({**who, "question": "", "status": "not graded",
+                                "why": safe_text("; ".join(r.get("notes", ())), limit=300)})
     from course import __version__
 
     return {

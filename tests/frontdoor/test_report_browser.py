@@ -15,7 +15,7 @@ import sys
 import nbformat
 import pytest
 
-from ..test_report import _mistakes, _submission
+from ..test_report import MISTAKES, _submission
 from .frontdoor_support import REPO
 
 pytestmark = pytest.mark.browser
@@ -26,7 +26,7 @@ NOTEBOOK = "01-forward-kinematics"
 def report_page(tmp_path_factory):
     base = tmp_path_factory.mktemp("report-browser")
     plan = [(f"solution-{k}", None, False) for k in range(3)] + [("blank", None, True)]
-    plan += [(m["name"], m, False) for m in _mistakes(NOTEBOOK)]
+    plan += [(m["name"], m, False) for m in MISTAKES[NOTEBOOK]]
     for student, edit, blank in plan:
         (base / "subs" / student).mkdir(parents=True)
         nbformat.write(_submission(NOTEBOOK, edit, blank), base / "subs" / student / f"{NOTEBOOK}.ipynb")
