@@ -34,8 +34,12 @@ batched loop; medians over every target.
 A second reference, ``fast plain loop``, is the loop a user would write to converge as fast as
 the best library (Chan's damping lambda^2 = |E|^2 / 2, as robotics-toolbox's ``ik_LM``; 5-7
 iterations here): beside it a call's fixed cost shows, and so does ``start on the target``, a
-solve of 0 iterations. Issue 22's table compares them; ``--guard`` (run by ``.ci/run``) prints it
-for dls alone and exits 1 when ``solve(method="dls", max_step=None)`` is over 2.5x the fast loop.
+solve of 0 iterations (timed a pass over all the targets at a time, so that the clock's own cost,
+about 1 us a reading, does not count; the median pass). A third, ``plain clamped pinv loop``, is
+the lecture's loop with numpy's ``pinv`` and the 2-degree clamp, run for as many iterations as
+``solve pinv`` took on each target: the clamped solve's cost per iteration. Issue 22's tables
+compare them; ``--guard`` (run by ``.ci/run``) prints them for dls alone and exits 1 when
+``solve(method="dls", max_step=None)`` is over 2.5x the fast loop.
 
 Run:  python benchmarks/bench_solvers.py            (1000 targets per N; several minutes)
       python benchmarks/bench_solvers.py --quick    (300 targets per N)
@@ -57,6 +61,7 @@ from course import METHODS, planar_chain, solve, solve_many
 
 NS = (2, 7, 20, 50)
 FAST = "fast plain loop (Chan damping, no clamp)"
+PINV_PLAIN = "plain clamped pinv loop, solve pinv's iterations"
 ZERO, ZERO_FAST = "solve dls, start on the target", "fast plain loop, start on the target"
 GUARD = 2.5  # --guard fails past this ratio of solve(dls, max_step=None) to the fast plain loop (issue 22)
 SOLVE_BAR, BATCH_BAR = 1.5, 2.0  # issue 13
@@ -131,6 +136,30 @@ def plain_dls_fast(lengths, t, q, tol=TOL, max_iter=MAX_ITER):
         y0, y1 = (d * ex - b * ey) / det, (a * ey - b * ex) / det
         q += rx * y1 - ry * y0  # J^T y
     return q, max_iter
+
+
+def plain_pinv(lengths, t, q, iterations, tol=TOL, max_step=MAX_STEP, rcond=1e-3):
+    """The lecture's loop as a user writes it: ``L = pinv(J) E`` (numpy's SVD pseudo-inverse), the 2-degree
+    clamp (the whole step scaled), for exactly ``iterations`` steps (those the solve took), or until ``|E| < tol``.
+
+    Issue 22's clamped reference: per iteration, what the lecture's algorithm costs in plain numpy.
+    """
+    q = q.copy()
+    tol2 = tol * tol
+    for k in range(iterations + 1):
+        th = np.cumsum(q)
+        c = np.cos(th) * lengths
+        s = np.sin(th) * lengths
+        E = np.array([t[0] - c.sum(), t[1] - s.sum()])
+        if E @ E < tol2 or k == iterations:
+            return q, k
+        J = np.array([-np.cumsum(s[::-1])[::-1], np.cumsum(c[::-1])[::-1]])
+        L = np.linalg.pinv(J, rcond=rcond) @ E
+        m = np.abs(L).max()
+        if m > max_step:
+            L *= max_step / m
+        q += L
+    return q, iterations
 
 
 def plain_dls_batched(lengths, T, Q, tol=TOL, max_iter=MAX_ITER, max_step=MAX_STEP, damping=DAMPING,
@@ -211,11 +240,15 @@ def bench_N(N, B, n_ikpy, methods, repeat=3):
     arm, targets, q0 = make_problem(N, B)
     lengths = np.full(N, 1.0 / N)
     solvers = {"plain loop": lambda t, q: plain_dls(lengths, t, q)}
+    taken = {}  # the iterations of the last solve of each method, for the reference that takes as many
     for m in methods:
         def run(t, q, m=m):
             r = solve(arm, t, q, method=m, record_history=False)
+            taken[m] = r.iterations
             return r.q, r.iterations
         solvers[f"solve {m}"] = run
+        if m == "pinv":  # right after it on each target: the plain clamped loop, for as many iterations
+            solvers[PINV_PLAIN] = lambda t, q: plain_pinv(lengths, t, q, taken["pinv"])
     if "dls" in methods:  # without the lecture's clamp, for comparison: the damping alone bounds the steps
         def run_free(t, q):
             r = solve(arm, t, q, method="dls", max_step=None, record_history=False)
@@ -237,14 +270,17 @@ def bench_N(N, B, n_ikpy, methods, repeat=3):
         ends = [out["solve dls, max_step=None"][1][b] for b in range(B)]
         zero = {ZERO: lambda t, q: solve(arm, t, q, method="dls", max_step=None, record_history=False),
                 ZERO_FAST: lambda t, q: plain_dls_fast(lengths, t, q)}
-        times = {name: [] for name in zero}
-        for b in range(B):
-            on_target = arm.end_point(ends[b])
+        # timed a pass over all B targets at a time (the clock's own microsecond would be a twentieth of a call),
+        # the two interleaved pass by pass; the median pass, per call
+        on_target = arm.end_point(np.asarray(ends))
+        passes = {name: [] for name in zero}
+        for _ in range(max(5, repeat)):
             for name, fn in zero.items():
                 t0 = clock()
-                fn(on_target, ends[b])
-                times[name].append(clock() - t0)
-        rows += [stats(name, times[name], ends, [0] * B, arm, arm.end_point(np.asarray(ends))) for name in zero]
+                for b in range(B):
+                    fn(on_target[b], ends[b])
+                passes[name].append((clock() - t0) / B)
+        rows += [stats(name, passes[name], ends, [0] * B, arm, on_target) for name in zero]
     ik = ikpy_solver(N)
     if ik is not None and n_ikpy:
         ts, qs = [], []
@@ -298,6 +334,7 @@ def main(argv=None):
     batch_lines = []
     bars = []
     fast_bars = []
+    pinv_bars = []
     for N in ns:
         n_ikpy = min(B, {2: 100, 3: 100, 7: 50, 20: 20}.get(N, 10))
         if args.quick:
@@ -308,9 +345,10 @@ def main(argv=None):
         plain_free = next((r["median"] for r in rows if r["name"] == "plain loop, max_step=None"), plain)
         fast = next((r["median"] for r in rows if r["name"] == FAST), None)
         zero_fast = next((r["median"] for r in rows if r["name"] == ZERO_FAST), None)
+        pinv_plain = next((r["median"] for r in rows if r["name"] == PINV_PLAIN), None)
         ikpy = next((r["median"] for r in rows if r["name"].startswith("ikpy")), None)
         for r in rows:
-            reference = {ZERO: zero_fast, FAST: fast}.get(r["name"])
+            reference = {ZERO: zero_fast, FAST: fast, "solve pinv": pinv_plain}.get(r["name"])
             reference = reference or (plain_free if r["name"].endswith("max_step=None") else plain)
             vs_plain = f"{r['median'] / reference:.2f}x"
             vs_ikpy = "" if ikpy is None or r["name"].startswith("ikpy") else f"{ikpy / r['median']:.0f}x faster"
@@ -328,6 +366,9 @@ def main(argv=None):
         zero = next((r["median"] for r in rows if r["name"] == ZERO), None)
         if single is not None and fast is not None:
             fast_bars.append((N, single / fast, zero, zero / zero_fast))
+        pinv = next((r["median"] for r in rows if r["name"] == "solve pinv"), None)
+        if pinv is not None:
+            pinv_bars.append((N, pinv / pinv_plain, None if many is None else many / ref))
     print()
     print("Batched (time per target = batch time / B):")
     print()
@@ -355,6 +396,16 @@ def main(argv=None):
         for N, ratio, zero, zero_ratio in fast_bars:
             print(f"| {N} | {ratio:.2f}x | {'yes' if ratio <= SOLVE_BAR else 'NO'} | {'yes' if ratio <= GUARD else 'NO'} "
                   f"| {fmt_us(zero)} | {zero_ratio:.1f}x |")
+    if pinv_bars:
+        print()
+        print(f"Issue 22's other bars: solve pinv (2-degree clamp) / the plain clamped pinv loop run for the same "
+              f"iterations <= {SOLVE_BAR}x; solve_many dls / the plain batched loop (the same rule) <= {SOLVE_BAR}x.")
+        print()
+        print("| N | solve pinv / plain pinv | within | solve_many dls / plain batched | within |")
+        print("|---|---|---|---|---|")
+        for N, ratio, many in pinv_bars:
+            many_text = ("", "") if many is None else (f"{many:.2f}x", "yes" if many <= SOLVE_BAR else "NO")
+            print(f"| {N} | {ratio:.2f}x | {'yes' if ratio <= SOLVE_BAR else 'NO'} | {many_text[0]} | {many_text[1]} |")
     if args.guard:
         over = [(N, round(ratio, 2)) for N, ratio, _, _ in fast_bars if ratio > GUARD]
         if over or not fast_bars:

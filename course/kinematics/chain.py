@@ -207,6 +207,7 @@ class Chain:
             c["prismatic"] = (~revolute).astype(float)
             c["base_angle"] = float(np.arctan2(self.base[1, 0], self.base[0, 0]))
             c["bx"], c["by"] = float(self.base[0, 2]), float(self.base[1, 2])
+            c["base_xy"] = np.array([c["bx"], c["by"]])
             c["tip_angle"] = float(np.arctan2(self.tip[1, 0], self.tip[0, 0]))
             c["tx"], c["ty"] = float(self.tip[0, 2]), float(self.tip[1, 2])
             c["has_tip"] = c["tx"] != 0.0 or c["ty"] != 0.0
@@ -219,6 +220,7 @@ class Chain:
         for key in ("axes", "limits", "sign"):
             if key in c:
                 c[key].setflags(write=False)
+        c["lo"], c["hi"] = limits.T  # read-only views
         c["has_limits"] = bool(np.isfinite(limits).any())
         c["size"] = float(c["lengths"].sum() + np.linalg.norm(self.tip[:d, d]) + np.linalg.norm(self.base[:d, d]))
         object.__setattr__(self, "_c", c)
@@ -547,11 +549,39 @@ class Chain:
         q = self._q(q)
         return self._c["base_angle"] + np.add.reduce(q * self._c["sign"], axis=-1) + self._c["tip_angle"]
 
+    def _plain_end_and_jacobian(self, q):
+        """:meth:`_jacobian_columns` of one pose ``q (n,)`` of a plain planar chain (revolute, signs +1), the end.
+
+        The same numpy operations in the same order as the batch kernel (so the same bits as
+        its row), without its views and branches: a solve evaluates this at every iteration.
+        """
+        c = self._c
+        theta = np.add.accumulate(q)
+        if c["base_angle"] != 0.0:
+            theta += c["base_angle"]
+        co = np.cos(theta)
+        si = np.sin(theta, out=theta)
+        tx, ty = self._planar_tip(co, si) if c["has_tip"] else (0.0, 0.0)
+        co *= c["lengths"]
+        si *= c["lengths"]
+        J = np.empty((2, len(q)))
+        rx, ry = J[1], J[0]  # end - p_i = the steps from link i on (plus the tip): reversed cumulative sums
+        np.add.accumulate(co[::-1], out=rx[::-1])
+        np.add.accumulate(si[::-1], out=ry[::-1])
+        if c["has_tip"]:
+            rx += tx
+            ry += ty
+        point = J[::-1, 0] + c["base_xy"]  # (rx[0], ry[0]) + the base, before ry is negated
+        np.subtract(0.0, ry, out=ry)  # the revolute column (-ry, rx); "0.0 - y" never prints -0
+        return point, J
+
     def _jacobian_columns(self, q, i_link=None, s=1.0):
         """Point (…, d) and its position Jacobian (…, d, n), for the end or a point of a link."""
         c = self._c
         n = self.n
         if self.dim == 2:
+            if q.ndim == 1 and i_link is None and c["plain"]:
+                return self._plain_end_and_jacobian(q)
             _, co, si, sx, sy, tx, ty = self._planar_steps(q)
             J = np.empty(q.shape[:-1] + (2, n))
             if i_link is None:

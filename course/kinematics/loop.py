@@ -100,18 +100,21 @@ class _Problem:
     """Targets (B, d) of one chain, with the optional link point and orientation, and the loop's scales."""
 
     def __init__(self, chain: Chain, target, link, orientation, orientation_weight, limits: bool):
+        cached = chain._c  # the chain's read-only arrays, without a property call at every solve
         self.chain = chain
-        self.n = chain.n
-        self.dim = chain.dim
+        self.n = len(cached["lengths"])
+        self.dim = dim = chain.dim
         self.target = target  # (B, d)
         self.target0 = target[0] if len(target) else None
         self.link = link
         self.orientation = orientation  # None, (B,) angles, or (B, 3, 3)
         self.ow = orientation_weight
         self.use_limits = limits
-        self.has_limits = limits and chain.has_limits
-        self.lo, self.hi = chain.limits.T
+        self.has_limits = limits and cached["has_limits"]
+        self.lo, self.hi = cached["lo"], cached["hi"]
         self.plain = link is None and orientation is None
+        # one pose of the planar arm with plain joints goes straight to its kernel (every iteration does)
+        self._one_pose = chain._plain_end_and_jacobian if self.plain and dim == 2 and cached["plain"] else None
         if orientation is not None and chain.dim == 2:
             self._Jw = orientation_weight * chain.angular_jacobian(np.zeros(chain.n))  # (1, n), constant in 2D
 
@@ -139,6 +142,9 @@ class _Problem:
         math, not numpy, and one pose must give the bits its row of a batch gives.
         """
         if Q.ndim == 1:
+            if self._one_pose is not None:
+                p, J = self._one_pose(Q)
+                return self.target0 - p, J
             if self.plain and self.dim == 2:
                 p, J = self.chain._jacobian_columns(Q)
                 return self.target0 - p, J
@@ -214,12 +220,13 @@ def _lower(x):
 def _norms(E):
     """``|E|`` of each row of ``E (b, m)``, or of one pose's ``E (m,)`` (a float)."""
     if E.ndim == 1:
-        return math.sqrt(E @ E)
+        return math.sqrt(E.dot(E))
     return np.sqrt(_dot(E, E))
 
 
 _FIRST_ROW = np.zeros(1, dtype=int)
 _FIRST_ROW.setflags(write=False)
+_NO_ROWS = _FIRST_ROW[:0]
 
 
 class _Rows:
@@ -385,7 +392,7 @@ def _try(problem, q, L, targets):
     if problem.has_limits:
         qn = np.minimum(np.maximum(qn, problem.lo), problem.hi)
     E, J = problem.evaluate(qn, targets)
-    return qn, E, J, (math.sqrt(E @ E) if E.ndim == 1 else _norms(E))
+    return qn, E, J, (math.sqrt(E.dot(E)) if E.ndim == 1 else _norms(E))
 
 
 def _backtrack(problem, cfg, rows, L, L_task, qn, En, Jn, errn):
@@ -551,7 +558,7 @@ def _run(method, problem, Q0, cfg, on_step=None):
     def finish(done, codes, iterations):
         if rows.one or done is True:  # every running row
             finished.append((rows.idx, rows.q, rows.err, iterations, codes))
-            rows.idx = rows.idx[:0]
+            rows.idx = _NO_ROWS
         else:
             finished.append((rows.idx[done], rows.q[done], rows.err[done], iterations, codes))
             rows.keep(~done)

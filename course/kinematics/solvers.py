@@ -285,8 +285,9 @@ def _vector(value, n, name, bound=math.inf):
     Arrays that already are one pass through without a copy (never written).
     """
     if type(value) is np.ndarray and value.dtype == np.float64 and value.shape == (n,):
-        lo, hi = np.minimum.reduce(value), np.maximum.reduce(value)
-        if math.isfinite(hi - lo) and -bound <= lo and hi <= bound:
+        # every |v_i| <= |v|: a finite |v|^2 within bound^2 clears them all in one product (the rest: one by one)
+        squared = value.dot(value)
+        if squared < math.inf and squared <= bound * bound:
             return value
     value = as_finite(value, name, shape=(n,))
     _check_far(value, name, bound)
@@ -352,7 +353,8 @@ def _prepare(chain, method, targets, batch, options, tol, max_iter, max_step, rc
             raise ValueError(f"max_step must be > 0 (radians, or None for no clamp), got {max_step}")
     if not (type(rcond) is float and 0.0 <= rcond < math.inf):
         rcond = as_scalar(rcond, "rcond", nonnegative=True)
-    limits = as_flag(limits, "limits")
+    if limits is not True and limits is not False:
+        limits = as_flag(limits, "limits")
     n = chain.n
     if q_pref is not None:
         if not m.preference:
@@ -407,7 +409,7 @@ def _prepare(chain, method, targets, batch, options, tol, max_iter, max_step, rc
     if batch:  # (solve checks its target as it converts it)
         _check_far(targets, "targets")
     cfg = _Settings(tol, max_iter, max_step, rcond, q_pref, weights, options, loop)
-    return m, cfg, _Problem(chain, targets, link, orientation, ow, bool(limits))
+    return m, cfg, _Problem(chain, targets, link, orientation, ow, limits)
 
 
 def _fraction(value, name):
@@ -535,7 +537,8 @@ def solve(chain, target, q0, method="pinv", *, tol=1e-6, max_iter=None, max_step
     (False, 'out_of_reach', 1.0)
     """
     _check_chain(chain)
-    record_history = as_flag(record_history, "record_history")
+    if record_history is not True and record_history is not False:
+        record_history = as_flag(record_history, "record_history")
     target = _vector(target, chain.dim, "target", MAX_DISTANCE)[None]
     q0 = _vector(q0, chain.n, "q0") if type(q0) is np.ndarray else as_q(q0, chain.n, "q0", batch=False)
     m, cfg, problem = _prepare(chain, method, target, False, method_options, tol, max_iter, max_step, rcond, limits,
@@ -557,9 +560,17 @@ def solve(chain, target, q0, method="pinv", *, tol=1e-6, max_iter=None, max_step
         history.append(Step(q0.copy(), _norms(E), np.zeros(chain.n), (), s0))
     ((_, q, err, iterations, code),) = _run(m, problem, q0[None], cfg, on_step)
     code = code if isinstance(code, int) else int(code[0])
-    return IKResult(q=q if iterations else q.copy(),  # (without a step, q is still the caller's q0)
-                    success=code == _CONVERGED, iterations=iterations, error=err, reason=_REASON_OF_CODE[code],
-                    history=tuple(history))
+    # (without a step, q is still the caller's q0)
+    return _result(q if iterations else q.copy(), code == _CONVERGED, iterations, err, _REASON_OF_CODE[code],
+                   tuple(history))
+
+
+def _result(q, success, iterations, error, reason, history) -> IKResult:
+    """The :class:`IKResult` of a solve, made without the frozen dataclass's six ``object.__setattr__`` calls
+    (a tenth of a 0-iteration solve); the fields are the loop's own, already of the right types."""
+    result = object.__new__(IKResult)
+    result.__dict__.update(q=q, success=success, iterations=iterations, error=error, reason=reason, history=history)
+    return result
 
 
 def solve_many(chain, targets, q0, method="pinv", *, tol=1e-6, max_iter=None, max_step=DEFAULT_MAX_STEP,

@@ -99,8 +99,8 @@ def _times_power_of_two(x, e, axes: int, what: str):
 # ---------------------------------------------------------------------------------------------
 # Kernels for floats and arrays alike: one matrix runs on Python floats (the hot path of a
 # single solve), a stack (..., m, n) on arrays, with the same lines of code and the same
-# operations: products and sums go through matmul (numpy's matmul of one matrix and of a
-# stack give the same bits, where a dot product and einsum do not), and the functions
+# operations: products and sums go through BLAS (matmul of a stack gives the bits of
+# ``ndarray.dot`` of each matrix, which costs half of ``@`` for one; einsum does not), and the functions
 # that math and numpy compute differently (hypot, atan2) are numpy's in both. So one pose
 # gives exactly what its row of a batch gives.
 # ---------------------------------------------------------------------------------------------
@@ -118,23 +118,23 @@ def _col(w):
 
 def _matvec(A, x):
     """``A x`` for one matrix or a stack (batch first)."""
-    return A @ x if A.ndim == 2 else (A @ x[..., :, None])[..., 0]
+    return A.dot(x) if A.ndim == 2 else (A @ x[..., :, None])[..., 0]
 
 
 def _rmatvec(A, y):
     """``A^T y`` for one matrix or a stack (batch first)."""
-    return y @ A if A.ndim == 2 else (y[..., None, :] @ A)[..., 0, :]
+    return y.dot(A) if A.ndim == 2 else (y[..., None, :] @ A)[..., 0, :]
 
 
 def _dot(a, b):
     """Dot products of the last axis: a float for two vectors, ``(...)`` for stacks."""
-    return a @ b if a.ndim == 1 else (a[..., None, :] @ b[..., :, None])[..., 0, 0]
+    return a.dot(b) if a.ndim == 1 else (a[..., None, :] @ b[..., :, None])[..., 0, 0]
 
 
 def _gram2(J):
     """The entries ``a, b, c`` of ``J J^T = [[a, b], [b, c]]`` of a ``2 x n`` matrix (floats) or a stack (arrays)."""
     if J.ndim == 2:
-        (a, b), (_, c) = (J @ J.T).tolist()
+        (a, b), (_, c) = J.dot(J.T).tolist()
         return a, b, c
     G = J @ np.swapaxes(J, -1, -2)  # the same products: a stack's matmul is each matrix's
     return G[..., 0, 0], G[..., 0, 1], G[..., 1, 1]
@@ -151,7 +151,7 @@ def _combine_rows(J, y0, y1):
     """``J^T (y0, y1)`` for a ``2 x n`` matrix and two floats, or a stack and two arrays: the rows' combination."""
     if isinstance(y0, np.ndarray):
         return (np.stack([y0, y1], axis=-1)[..., None, :] @ J)[..., 0, :]
-    return np.array([y0, y1]) @ J
+    return np.array([y0, y1]).dot(J)
 
 
 def sym2_eig(a, b, c):
