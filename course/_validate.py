@@ -77,7 +77,7 @@ def as_finite(value, name: str, *, shape: tuple | None = None, dtype=float) -> n
             want = "(" + ", ".join("any" if s is None else str(s) for s in shape)
             want += ",)" if len(shape) == 1 else ")"
             raise ValueError(f"{name} must have shape {want}, got shape {arr.shape}")
-    if not np.all(np.isfinite(arr)):
+    if not np.isfinite(arr).all():
         raise ValueError(f"{name} must be finite (no NaN or inf), got {arr.tolist()}")
     return arr
 
@@ -130,10 +130,12 @@ def as_q(q, n: int, name: str = "q", *, batch: bool = True) -> np.ndarray:
     return arr
 
 
-def check_finite_result(value, what: str) -> np.ndarray:
+def check_finite_result(value, what) -> np.ndarray:
     """Return ``value`` as an array if every entry is finite; otherwise a ValueError saying ``what`` overflowed.
 
     For results computed from finite inputs that are too large (or too small) for float64.
+    ``what`` is a string, or a function that makes it (called only on failure: a hot path
+    does not format its inputs for a message it never shows).
 
     >>> check_finite_result([1e308 * 10], "ortho(left=-1e308, right=1e308, ...)")
     Traceback (most recent call last):
@@ -141,7 +143,8 @@ def check_finite_result(value, what: str) -> np.ndarray:
     ValueError: ortho(left=-1e308, right=1e308, ...) overflows float64 (the result has inf or NaN): use smaller values
     """
     arr = np.asarray(value)
-    if not np.all(np.isfinite(arr)):
+    if not np.isfinite(arr).all():
+        what = what() if callable(what) else what
         raise ValueError(f"{what} overflows float64 (the result has inf or NaN): use smaller values")
     return arr
 

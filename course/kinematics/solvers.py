@@ -11,7 +11,7 @@ step ``L`` and one loop owning everything else::
         joint limits: zero the columns of the joints that would leave, re-solve (below)
         Q = Q + L;  E = target - f(Q)
 
-There is one loop, :func:`_run`, for a batch of any size: :func:`solve_many` runs it on all
+There is one loop, :func:`course.kinematics.loop._run`, for a batch of any size: :func:`solve_many` runs it on all
 its targets at once, :func:`solve` on a batch of one, recording its history through a
 callback. Speed lives in the kernels, not in a second loop: a single target's state is one
 pose's (1-D arrays and floats), and each phase (the step, the clamp, the trust region, the

@@ -265,7 +265,7 @@ def project(obj, modelview, projection, viewport) -> np.ndarray:
         out[..., 0] = vp[0] + vp[2] * ((ndc[..., 0] + 1.0) / 2.0)
         out[..., 1] = vp[1] + vp[3] * ((ndc[..., 1] + 1.0) / 2.0)
         out[..., 2] = (ndc[..., 2] + 1.0) / 2.0
-    return check_finite_result(out, f"project(obj={pts.tolist()}, ...)")
+    return check_finite_result(out, lambda: f"project(obj={pts.tolist()}, ...)")
 
 
 def _power_of_two_scaled(A) -> np.ndarray:
@@ -274,14 +274,28 @@ def _power_of_two_scaled(A) -> np.ndarray:
     return A if m == 0 else np.ldexp(A, -np.frexp(m)[1])
 
 
+#: The last camera's clip matrix and its inverse, by the bytes of (projection, modelview): a drag projects
+#: and unprojects with one camera at every event, and the inverse (a condition number, an inverse) is
+#: most of an unproject. Read-only arrays; a new camera replaces them.
+_last_camera: tuple = (None, None, None)
+
+
 def _clip_matrix(modelview, projection) -> np.ndarray:
-    """``projection @ modelview`` up to an exact power-of-two factor.
+    """``projection @ modelview`` up to an exact power-of-two factor (read only).
 
     Homogeneous coordinates ignore a common factor (``ndc = clip[:3] / clip[3]``), so scaling the
     matrices changes no result, while huge or tiny (finite) matrices neither overflow nor underflow.
     """
+    global _last_camera
     P, M = _matrix(projection, "projection"), _matrix(modelview, "modelview")
-    return _power_of_two_scaled(_power_of_two_scaled(P) @ _power_of_two_scaled(M))
+    key = P.tobytes() + M.tobytes()
+    last_key, last_clip, _ = _last_camera
+    if key == last_key:
+        return last_clip
+    A = _power_of_two_scaled(_power_of_two_scaled(P) @ _power_of_two_scaled(M))
+    A.setflags(write=False)
+    _last_camera = (key, A, None)
+    return A
 
 
 def _inverse_of(modelview, projection) -> np.ndarray:
@@ -290,7 +304,11 @@ def _inverse_of(modelview, projection) -> np.ndarray:
     Rows and columns are first scaled by powers of two (exactly), so that a camera whose axes have
     very different units (a 2D plot of x in [0, 1e14] against y in [0, 1]) is not taken for singular.
     """
+    global _last_camera
     A = _clip_matrix(modelview, projection)
+    key, clip, inverse = _last_camera
+    if inverse is not None and clip is A:
+        return inverse
     rows = -np.frexp(np.abs(A).max(axis=1))[1]
     B = np.ldexp(A, rows[:, None])
     cols = -np.frexp(np.abs(B).max(axis=0))[1]
@@ -301,7 +319,11 @@ def _inverse_of(modelview, projection) -> np.ndarray:
             "projection @ modelview is singular (or nearly so): gluUnProject cannot invert it; "
             "check that modelview and projection are invertible (non-zero scale, near != far, ...)"
         )
-    return np.ldexp(np.ldexp(np.linalg.inv(B), cols[:, None]), rows[None, :])
+    inverse = np.ldexp(np.ldexp(np.linalg.inv(B), cols[:, None]), rows[None, :])
+    inverse.setflags(write=False)
+    if clip is A:
+        _last_camera = (key, A, inverse)
+    return inverse
 
 
 def unproject(win, modelview, projection, viewport) -> np.ndarray:
@@ -339,7 +361,7 @@ def unproject(win, modelview, projection, viewport) -> np.ndarray:
         if np.any(obj[..., 3] == 0):
             raise ValueError("win maps to a point at infinity (w = 0): no object coordinates")
         out = obj[..., :3] / obj[..., 3:]
-    return check_finite_result(out, f"unproject(win={w.tolist()}, ...)")
+    return check_finite_result(out, lambda: f"unproject(win={w.tolist()}, ...)")
 
 
 def pick_matrix(x, y, dx, dy, viewport) -> np.ndarray:
