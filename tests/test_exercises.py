@@ -2,7 +2,8 @@
 
 Each solution notebook runs with its hidden tests and must earn every point. Each plausible
 wrong answer listed in tests/mistakes/ is put into the student version (visible checks only)
-and must lose points there, with feedback that names the symptom. The structure tests hold
+and must lose points there, with feedback that names its symptom and no other mistake's of
+the same question (a student who reads a wrong diagnosis first changes the wrong thing). The structure tests hold
 every notebook to the exercise conventions of INSTRUCTORS.md ("Writing exercises").
 """
 
@@ -53,6 +54,11 @@ def test_garbage_earns_nothing_and_every_failed_part_says_why(path):
         assert r.status == "missing" or all(p.message for p in r.parts), r.text()
 
 
+def text_of(mistake) -> str:
+    """What a mistake's own diagnosis may say: its symptom (a symptom that contains another's names both)."""
+    return mistake["symptom"].lower()
+
+
 @pytest.mark.parametrize("notebook,mistake", CASES, ids=[f"{nb}:{m['name']}" for nb, m in CASES])
 def test_a_plausible_mistake_loses_visible_points_and_names_its_symptom(notebook, mistake):
     solution = ROOT / "solutions" / f"{notebook}.ipynb"
@@ -61,7 +67,14 @@ def test_a_plausible_mistake_loses_visible_points_and_names_its_symptom(notebook
     r = results[mistake["question"]]
     visible = sum(p.points for p in r.parts) if r.parts else r.max_points
     assert r.points < visible, f"{mistake['name']} keeps every visible point:\n{r.text()}"
-    assert mistake["symptom"].lower() in r.text().lower(), f"{mistake['name']}: symptom not named:\n{r.text()}"
+    text = r.text().lower()
+    assert mistake["symptom"].lower() in text, f"{mistake['name']}: symptom not named:\n{r.text()}"
+    # a diagnosis fires only on its own symptom: no message names another mistake of this question
+    messages = " ".join(p.message for p in r.parts if p.message).lower()
+    wrong_way = [m["name"] for m in MISTAKES[notebook] if m["question"] == mistake["question"]
+                 and m["symptom"].lower() not in text_of(mistake) and m["symptom"].lower() in messages]
+    assert not wrong_way, (f"{mistake['name']}: the feedback also names the symptom of {wrong_way}, mistakes this "
+                           f"answer does not contain:\n{r.text()}")
 
 
 def _questions(path):

@@ -13,7 +13,7 @@ MISTAKES = [
     # Question 1: every case of the two-link arm
     {"name": "no-none-branch", "cell": "two-link-answer", "question": "two-link",
      "old": NONE_BRANCH, "new": "",
-     "symptom": "it is out of reach"},
+     "symptom": "it is out of reach (|M| > l1 + l2)"},
     {"name": "no-hole-in-none", "cell": "two-link-answer", "question": "two-link",
      "old": "if d > l1 + l2 + tol or d < abs(l1 - l2) - tol:", "new": "if d > l1 + l2 + tol:",
      "symptom": "inside the hole around the base"},
@@ -48,7 +48,7 @@ MISTAKES = [
     {"name": "always-the-first-elbow", "cell": "three-link-answer", "question": "three-link",
      "old": "min(admissible, key=lambda c: np.linalg.norm(wrap_angle(c - np.asarray(q_current))), default=None)",
      "new": "admissible[0] if admissible else None",
-     "symptom": "is admissible and only"},
+     "symptom": "yours is the other elbow"},
     # Question 3: reachable orientations
     {"name": "outer-circle-only", "cell": "phi-width-answer", "question": "phi-width",
      "old": "reachable_width = 2 * (delta_far - delta_hole)", "new": "reachable_width = 2 * delta_far",

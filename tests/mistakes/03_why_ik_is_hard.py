@@ -43,7 +43,7 @@ MISTAKES = [
     # Question 4: growth near the edge
     {"name": "like-one-over-d", "cell": "growth-answer", "question": "growth",
      "old": None, "new": "growth = 100.0\n",
-     "symptom": "growing like 1 / d"},
+     "symptom": "growing like 1 / d:"},
     {"name": "like-one-over-d-squared", "cell": "growth-answer", "question": "growth",
      "old": None, "new": "growth = 1e4\n",
      "symptom": "like 1 / d^2"},

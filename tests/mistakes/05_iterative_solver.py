@@ -22,6 +22,16 @@ MISTAKES = [
      "new": "    if biggest > np.deg2rad(max_step):\n        L = L * (np.deg2rad(max_step) / biggest)",
      "symptom": "already in radians"},
     # Question 2: solve_ik
+    {"name": "loop-extra-step-after-min-step", "cell": "ik-loop-answer", "question": "ik-loop",
+     "old": '                reason = "stalled"\n                break\n'
+            "        L = clamp_step(L, cap)\n        q = q + L\n        E = target - chain.end_point(q)\n"
+            "        path.append(q)\n        errors.append(np.linalg.norm(E))\n        previous = L\n",
+     "new": '                reason = "stalled"\n'
+            "        L = clamp_step(L, cap)\n        q = q + L\n        E = target - chain.end_point(q)\n"
+            "        path.append(q)\n        errors.append(np.linalg.norm(E))\n        previous = L\n"
+            '        if reason == "stalled":  # the step below min_step is taken, then the loop stops\n'
+            "            break\n",
+     "symptom": "after the cap fell below min_step"},
     {"name": "loop-sign-of-E", "cell": "ik-loop-answer", "question": "ik-loop",
      "old": "np.linalg.pinv(J, rcond=rcond) @ E", "new": "np.linalg.pinv(J, rcond=rcond) @ -E",
      "symptom": "check the sign of E"},

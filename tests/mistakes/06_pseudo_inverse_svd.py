@@ -6,10 +6,10 @@ MISTAKES = [
     # Question 1: truncated_pinv
     {"name": "pinv-absolute-threshold", "cell": "pinv-answer", "question": "pinv",
      "old": "keep = (s > 0) & (s >= rcond * s[0]) if s.size else s > 0", "new": "keep = (s > 0) & (s >= rcond)",
-     "symptom": "the threshold is relative"},
+     "symptom": "nothing was truncated, or s_i was compared with rcond itself"},
     {"name": "pinv-no-truncation", "cell": "pinv-answer", "question": "pinv",
      "old": "keep = (s > 0) & (s >= rcond * s[0]) if s.size else s > 0", "new": "keep = s > 0",
-     "symptom": "nothing was truncated"},
+     "symptom": "nothing was truncated, or s_i was compared with rcond itself"},
     {"name": "pinv-u-and-v-swapped", "cell": "pinv-answer", "question": "pinv",
      "old": "return Vt.T @ (s_inv[:, None] * U.T)", "new": "return U @ (s_inv[:, None] * Vt)",
      "symptom": "rows and columns swapped"},
@@ -29,7 +29,7 @@ MISTAKES = [
      "symptom": "is J singular"},
     {"name": "truncation-residuals-swapped", "cell": "truncation-answer", "question": "truncation",
      "old": "L_t, L_e = truncated_pinv", "new": "L_e, L_t = truncated_pinv",
-     "symptom": "residual of the exact step"},
+     "symptom": "that is the residual of the exact step"},
     # Question 4: q2_star_deg (value)
     {"name": "threshold-in-radians", "cell": "threshold-answer", "question": "threshold",
      "old": "q2_star_deg = 0.5 * (lo + hi)", "new": "q2_star_deg = np.deg2rad(0.5 * (lo + hi))",

@@ -52,7 +52,7 @@ MISTAKES = [
      "symptom": "this is np.clip"},
     {"name": "limits-wrap-then-clip", "cell": "limits-answer", "question": "limits",
      "old": "    best = q_i + delta\n", "new": "    return float(np.clip(np.angle(np.exp(1j * (q_i + delta))), lo, hi))\n",
-     "symptom": "is not the best angle in the range"},
+     "symptom": "wraps q_i + delta into (-pi, pi] and then clips"},
     {"name": "limits-first-of-two-optima", "cell": "limits-answer", "question": "limits",
      "old": "return float(min(inside, key=lambda angle: abs(angle - q_i)))", "new": "return float(inside[0])",
      "symptom": "take the shortest turn"},

@@ -44,7 +44,7 @@ MISTAKES = [
      "symptom": "in radians"},
     {"name": "drift-after-three-loops", "cell": "drift-answer", "question": "drift",
      "old": '"drift_deg": change(one[0], one[-1])', "new": '"drift_deg": change(one[0], q_end)',
-     "symptom": "after three loops"},
+     "symptom": "that is the drift after three loops"},
     {"name": "drift-claim-rounding", "cell": "drift-answer", "question": "drift",
      "old": '"claim": "c"', "new": '"claim": "a"',
      "symptom": "with tol = 1e-10"},
