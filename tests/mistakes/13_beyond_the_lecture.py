@@ -86,4 +86,11 @@ MISTAKES += [
      "symptom": "change of direction from the previous link"},
     {"name": "fabrik-link-mutates-q", "cell": "fabrik-link-answer", "question": "fabrik-link",
      "old": "    new = q.copy()\n", "new": "    new = q\n", "symptom": "changed its argument q"},
+    # Question 6: sdls_step
+    {"name": "sdls-no-final-clamp", "cell": "sdls-answer", "question": "sdls",
+     "old": "    return clamp(L, gamma_max)\n", "new": "    return L\n",
+     "symptom": "clamp the sum too"},
+    {"name": "sdls-no-direction-bound", "cell": "sdls-answer", "question": "sdls",
+     "old": "        L = L + clamp((u @ E) / s_i * v, gamma)\n", "new": "        L = L + (u @ E) / s_i * v\n",
+     "symptom": "each direction needs its own bound"},
 ]
