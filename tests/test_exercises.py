@@ -28,6 +28,7 @@ HEADER = re.compile(r"^## Question (\d+) \((\d+(?:\.\d+)?) points?, (warm-up|cor
                     re.MULTILINE)
 
 
+STRUCTURED = re.compile(r"\bexpect_(number|choice|ranking)\(")
 MISTAKES = load_mistakes()
 CASES = [(nb, m) for nb, ms in MISTAKES.items() for m in ms]
 
@@ -110,7 +111,9 @@ def test_every_question_states_points_difficulty_and_time_and_has_two_mistakes(p
         n = sum(m["question"] == gid for m in MISTAKES.get(path.stem, []))
         assert n >= 2, f"{gid}: {n} plausible mistake(s) in tests/mistakes/, at least 2 wanted"
     assert warm <= total / 3 + 1e-9, f"warm-up questions carry {warm} of {total} points (at most a third)"
-    assert any('expects="value"' in c.source for *_, c in qs), "no question with a structured (value) answer"
+    # a structured answer: a value, or (graded on hidden inputs, issue 20) a function that returns one
+    assert any('expects="value"' in c.source or STRUCTURED.search(c.source) for *_, c in qs), \
+        "no question with a structured answer (a number, a choice, a ranking)"
 
 
 def _normalised_tokens(source: str) -> list[str]:

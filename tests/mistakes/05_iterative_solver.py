@@ -45,15 +45,18 @@ MISTAKES = [
     {"name": "loop-no-swing-test", "cell": "ik-loop-answer", "question": "ik-loop",
      "old": "if previous is not None and L @ previous", "new": "if False and L @ previous",
      "symptom": "the arm swings"},
-    # Question 3: chosen_cap_deg
+    # Question 3: choose_cap
     {"name": "cap-in-radians", "cell": "cap-choice-answer", "question": "cap-choice",
-     "old": "chosen_cap_deg = max(passes)", "new": "chosen_cap_deg = np.deg2rad(max(passes))",
+     "old": "    return max(passes)", "new": "    return np.deg2rad(max(passes))",
      "symptom": "in radians"},
     {"name": "cap-summed-travel", "cell": "cap-choice-answer", "question": "cap-choice",
-     "old": "np.all(travels[cap] <= 1.1 * travels[2])", "new": "travels[cap].sum() <= 1.1 * travels[2].sum()",
+     "old": "np.all(travels[cap] <= 1.1 * first)", "new": "travels[cap].sum() <= 1.1 * first.sum()",
      "symptom": "the rule is per problem"},
     {"name": "cap-fewest-iterations", "cell": "cap-choice-answer", "question": "cap-choice",
-     "old": "chosen_cap_deg = max(passes)",
-     "new": "chosen_cap_deg = min(caps_deg, key=lambda c: sum(len(r['errors']) for r in runs[c]))",
+     "old": "    return max(passes)",
+     "new": "    return min(caps_deg, key=lambda c: sum(len(r['errors']) for r in runs[c]))",
      "symptom": "fewest iterations"},
+    {"name": "cap-copied-from-the-notebook", "cell": "cap-choice-answer", "question": "cap-choice",
+     "old": None, "new": "def choose_cap(chain, starts, targets, caps_deg):\n    return 5\n",
+     "symptom": "is not one of caps_deg"},
 ]
