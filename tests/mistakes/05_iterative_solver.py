@@ -58,5 +58,5 @@ MISTAKES = [
      "symptom": "fewest iterations"},
     {"name": "cap-copied-from-the-notebook", "cell": "cap-choice-answer", "question": "cap-choice",
      "old": None, "new": "def choose_cap(chain, starts, targets, caps_deg):\n    return 5\n",
-     "symptom": "is not one of caps_deg"},
+     "symptom": "the cap of the notebook's problems"},
 ]
