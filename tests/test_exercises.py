@@ -67,7 +67,9 @@ def test_a_plausible_mistake_loses_visible_points_and_names_its_symptom(notebook
     results, _ = run_checks(exercise, answers_with(solution, mistake))
     r = results[mistake["question"]]
     visible = sum(p.points for p in r.parts) if r.parts else r.max_points
-    assert r.points < visible, f"{mistake['name']} keeps every visible point:\n{r.text()}"
+    # caught: it loses visible points, or fails a part worth none (a choice kept as feedback only, issue 20)
+    failed_free_part = any(p.points == 0 and not p.passed for p in r.parts)
+    assert r.points < visible or failed_free_part, f"{mistake['name']} keeps every visible point:\n{r.text()}"
     text = r.text().lower()
     assert mistake["symptom"].lower() in text, f"{mistake['name']}: symptom not named:\n{r.text()}"
     # a diagnosis fires only on its own symptom: no message names another mistake of this question
