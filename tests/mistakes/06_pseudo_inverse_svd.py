@@ -23,16 +23,16 @@ MISTAKES = [
     {"name": "damped-weights-inverted", "cell": "damped-answer", "question": "damped",
      "old": "damping**2 * np.diag(w)", "new": "damping**2 * np.diag(1 / w)",
      "symptom": "must make joint i move less"},
-    # Question 3: truncation (value)
+    # Question 3: truncation_residuals
     {"name": "truncation-why-a", "cell": "truncation-answer", "question": "truncation",
      "old": '"why": "b"', "new": '"why": "a"',
      "symptom": "is J singular"},
     {"name": "truncation-residuals-swapped", "cell": "truncation-answer", "question": "truncation",
      "old": "L_t, L_e = truncated_pinv", "new": "L_e, L_t = truncated_pinv",
      "symptom": "that is the residual of the exact step"},
-    # Question 4: q2_star_deg (value)
+    # Question 4: truncation_angle
     {"name": "threshold-in-radians", "cell": "threshold-answer", "question": "threshold",
-     "old": "q2_star_deg = 0.5 * (lo + hi)", "new": "q2_star_deg = np.deg2rad(0.5 * (lo + hi))",
+     "old": "    return 0.5 * (lo + hi)", "new": "    return np.deg2rad(0.5 * (lo + hi))",
      "symptom": "in radians"},
     {"name": "threshold-absolute", "cell": "threshold-answer", "question": "threshold",
      "old": "return s[1] / s[0]", "new": "return s[1]",

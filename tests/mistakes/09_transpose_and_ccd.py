@@ -13,7 +13,7 @@ MISTAKES = [
     {"name": "transpose-no-zero-guard", "cell": "transpose-answer", "question": "transpose",
      "old": "    if Jg @ Jg == 0.0:                  # J^T E = 0: J g = 0 only then\n        return np.zeros(J.shape[1])\n",
      "new": "", "symptom": "NaN"},
-    # Question 2: gain (value)
+    # Question 2: gain_analysis
     {"name": "gain-one-over-s-squared", "cell": "gain-answer", "question": "gain",
      "old": '"alpha_max": 2 / s[0] ** 2', "new": '"alpha_max": 1 / s[0] ** 2',
      "symptom": "converges up to twice it"},
