@@ -51,13 +51,14 @@ MISTAKES = [
      "symptom": "yours is the other elbow"},
     # Question 3: reachable orientations
     {"name": "outer-circle-only", "cell": "phi-width-answer", "question": "phi-width",
-     "old": "reachable_width = 2 * (delta_far - delta_hole)", "new": "reachable_width = 2 * delta_far",
+     "old": "return float(2 * max(delta_far - delta_hole, 0.0))", "new": "return float(2 * delta_far)",
      "symptom": "counts only the outer circle"},
     {"name": "one-arc", "cell": "phi-width-answer", "question": "phi-width",
-     "old": "reachable_width = 2 * (delta_far - delta_hole)", "new": "reachable_width = delta_far - delta_hole",
+     "old": "return float(2 * max(delta_far - delta_hole, 0.0))", "new": "return float(max(delta_far - delta_hole, 0.0))",
      "symptom": "one of the two arcs"},
     {"name": "degrees", "cell": "phi-width-answer", "question": "phi-width",
-     "old": "reachable_width = 2 * (delta_far - delta_hole)", "new": "reachable_width = np.rad2deg(2 * (delta_far - delta_hole))",
+     "old": "return float(2 * max(delta_far - delta_hole, 0.0))",
+     "new": "return float(np.rad2deg(2 * max(delta_far - delta_hole, 0.0)))",
      "symptom": "in degrees"},
     # Question 4: the elbow limit
     {"name": "a-limit-halves-the-workspace", "cell": "elbow-limit-answer", "question": "elbow-limit",
