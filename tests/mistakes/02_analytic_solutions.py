@@ -60,11 +60,15 @@ MISTAKES = [
      "old": "return float(2 * max(delta_far - delta_hole, 0.0))",
      "new": "return float(np.rad2deg(2 * max(delta_far - delta_hole, 0.0)))",
      "symptom": "in degrees"},
-    # Question 4: the elbow limit
-    {"name": "a-limit-halves-the-workspace", "cell": "elbow-limit-answer", "question": "elbow-limit",
-     "old": None, "new": 'elbow_limited_reach = "half"\n',
-     "symptom": "does not halve the workspace"},
+    # Question 4: reachable_fraction with an elbow limit
+    {"name": "limits-not-passed", "cell": "elbow-limit-answer", "question": "elbow-limit",
+     "old": "limits=[None, tuple(elbow_limits)]", "new": "limits=None",
+     "symptom": "pass limits=[None, elbow_limits]"},
     {"name": "upper-half-plane", "cell": "elbow-limit-answer", "question": "elbow-limit",
-     "old": None, "new": 'elbow_limited_reach = "upper"\n',
+     "old": None, "new": "def reachable_fraction(l1, l2, elbow_limits, targets):\n"
+                         "    return float(np.mean(np.asarray(targets)[:, 1] >= 0))\n",
      "symptom": "the limit is on the elbow"},
+    {"name": "a-limit-halves-the-workspace", "cell": "elbow-limit-answer", "question": "elbow-limit",
+     "old": None, "new": "def reachable_fraction(l1, l2, elbow_limits, targets):\n    return 0.5\n",
+     "symptom": "does not halve the workspace"},
 ]
