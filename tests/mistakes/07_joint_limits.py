@@ -31,9 +31,9 @@ MISTAKES = [
     {"name": "pref-sign-of-C", "cell": "limits-pref-answer", "question": "limits-pref",
      "old": "(q - np.asarray(q_pref, dtype=float))", "new": "(np.asarray(q_pref, dtype=float) - q)",
      "symptom": "pushes q away from q_pref"},
-    # Question 3: limit_order (value)
+    # Question 3: limit_order
     {"name": "order-one-based", "cell": "order-answer", "question": "order",
-     "old": "print(result.reason", "new": "limit_order = [joint + 1 for joint in limit_order]\nprint(result.reason",
+     "old": "    return order\n", "new": "    return [joint + 1 for joint in order]\n",
      "symptom": "numbered from 0"},
     {"name": "order-last-time", "cell": "order-answer", "question": "order",
      "old": "for record in result.history:", "new": "for record in reversed(result.history):",
