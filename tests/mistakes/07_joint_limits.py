@@ -38,16 +38,16 @@ MISTAKES = [
     {"name": "order-last-time", "cell": "order-answer", "question": "order",
      "old": "for record in result.history:", "new": "for record in reversed(result.history):",
      "symptom": "for the last time"},
-    # Question 4: strategy_ranking (value)
+    # Question 4: strategy_ranking
     {"name": "strategy-clip-first", "cell": "strategy-answer", "question": "strategy",
-     "old": "strategy_ranking = sorted(residuals, key=residuals.get)",
-     "new": 'strategy_ranking = ["clip", "resolve", "freeze"]',
+     "old": "    return sorted(residuals, key=residuals.get)",
+     "new": '    return ["clip", "resolve", "freeze"]',
      "symptom": "clip ranked first"},
     {"name": "strategy-clip-of-L", "cell": "strategy-answer", "question": "strategy",
-     "old": '"clip": np.clip(q3 + L_plain, lo3, hi3) - q3,', "new": '"clip": np.clip(L_plain, lo3, hi3),',
+     "old": '"clip": np.clip(q + L_plain, lo, hi) - q,', "new": '"clip": np.clip(L_plain, lo, hi),',
      "symptom": "clip ranked first"},
     {"name": "strategy-largest-first", "cell": "strategy-answer", "question": "strategy",
-     "old": "strategy_ranking = sorted(residuals, key=residuals.get)",
-     "new": "strategy_ranking = sorted(residuals, key=residuals.get, reverse=True)",
+     "old": "    return sorted(residuals, key=residuals.get)",
+     "new": "    return sorted(residuals, key=residuals.get, reverse=True)",
      "symptom": "least-squares step"},
 ]
