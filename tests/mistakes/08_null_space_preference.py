@@ -15,10 +15,11 @@ CENTRING_NAIVE = '''def centring_step(J, E, q, limits, weights, rcond=1e-3):
     return preference_step(J, E, q, centre, np.asarray(weights, dtype=float) / half**2, rcond)
 '''
 
-LECTURE_FORM_NAN = '''lo, hi = arm.limits.T
-limited = np.isfinite(lo) & np.isfinite(hi)
-half = np.where(limited, (hi - lo) / 2, 1.0)
-lecture_form = {"q_pref": (lo + hi) / 2, "weights": np.where(limited, centring_weights / half**2, 0.0)}
+LECTURE_FORM_NAN = '''def lecture_form(chain, centring_weights):
+    lo, hi = chain.limits.T
+    limited = np.isfinite(lo) & np.isfinite(hi)
+    half = np.where(limited, (hi - lo) / 2, 1.0)
+    return {"q_pref": (lo + hi) / 2, "weights": np.where(limited, centring_weights / half**2, 0.0)}
 '''
 
 MISTAKES = [
@@ -49,9 +50,9 @@ MISTAKES = [
     {"name": "centring-sign", "cell": "centring-answer", "question": "centring",
      "old": "preference_step(J, E, q, centre, w, rcond)", "new": "preference_step(J, E, q, 2 * q - centre, w, rcond)",
      "symptom": "away from the centre"},
-    # Question 3: lecture_form (value)
+    # Question 3: lecture_form
     {"name": "lecture-form-over-h", "cell": "lecture-form-answer", "question": "lecture-form",
-     "old": "centring_weights / half**2", "new": "centring_weights / half",
+     "old": "centring_weights, dtype=float) / half**2", "new": "centring_weights, dtype=float) / half",
      "symptom": "not w_i / h_i"},
     {"name": "lecture-form-lower-bound", "cell": "lecture-form-answer", "question": "lecture-form",
      "old": '"q_pref": np.where(limited, (lo + hi) / 2, 0.0)', "new": '"q_pref": np.where(limited, lo, 0.0)',
@@ -59,10 +60,10 @@ MISTAKES = [
     {"name": "lecture-form-nan", "cell": "lecture-form-answer", "question": "lecture-form",
      "old": None, "new": LECTURE_FORM_NAN,
      "symptom": "finite numbers"},
-    # Question 4: elbow_ranking (value)
+    # Question 4: elbow_ranking
     {"name": "elbow-largest-first", "cell": "elbow-answer", "question": "elbow",
-     "old": "elbow_ranking = sorted(distance, key=distance.get)",
-     "new": "elbow_ranking = sorted(distance, key=distance.get, reverse=True)",
+     "old": "    return sorted(distance, key=distance.get)",
+     "new": "    return sorted(distance, key=distance.get, reverse=True)",
      "symptom": "smallest first"},
     {"name": "elbow-signed", "cell": "elbow-answer", "question": "elbow",
      "old": "distance[name] = abs(result.q[1] - centre[1]) / half[1]",
