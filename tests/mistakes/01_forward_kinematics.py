@@ -38,11 +38,11 @@ MISTAKES = [
      "old": "F = F @ rot3(axis, value) @ trans3(joint[2], 0.0, 0.0)",
      "new": "F = F @ trans3(joint[2], 0.0, 0.0) @ rot3(axis, value)",
      "symptom": "translate along the link before turning it"},
-    # Question 4: which parameter moves the end most
+    # Question 4: rank_by_motion
     {"name": "order-of-the-chain", "cell": "fk-rank-answer", "question": "fk-rank",
-     "old": None, "new": 'ranking = ["q1", "q2", "q3", "t4"]\n',
+     "old": '    return [chain.names[k] for k in np.argsort(-moved, kind="stable")]', "new": "    return list(chain.names)",
      "symptom": "order of the joints along the arm"},
-    {"name": "slide-last", "cell": "fk-rank-answer", "question": "fk-rank",
-     "old": None, "new": 'ranking = ["q2", "q3", "q1", "t4"]\n',
+    {"name": "slide-as-a-turn", "cell": "fk-rank-answer", "question": "fk-rank",
+     "old": "np.where(chain.revolute, 2 * reach * np.sin(delta / 2), delta)", "new": "2 * reach * np.sin(delta / 2)",
      "symptom": "a slide of 0.1 moves the end by exactly 0.1"},
 ]

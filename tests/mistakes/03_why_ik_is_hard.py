@@ -43,11 +43,11 @@ MISTAKES = [
     {"name": "ratio-in-degrees", "cell": "worst-answer", "question": "worst",
      "old": "return U[:, -1], 1.0 / s[-1]", "new": "return U[:, -1], np.rad2deg(1.0 / s[-1])",
      "symptom": "in degrees"},
-    # Question 4: growth near the edge
+    # Question 4: amplification_growth near the edge
     {"name": "like-one-over-d", "cell": "growth-answer", "question": "growth",
-     "old": None, "new": "growth = 100.0\n",
+     "old": "    return float(cost(d_near) / cost(d_far))", "new": "    return d_far / d_near",
      "symptom": "growing like 1 / d:"},
     {"name": "like-one-over-d-squared", "cell": "growth-answer", "question": "growth",
-     "old": None, "new": "growth = 1e4\n",
+     "old": "    return float(cost(d_near) / cost(d_far))", "new": "    return (d_far / d_near) ** 2",
      "symptom": "like 1 / d^2"},
 ]

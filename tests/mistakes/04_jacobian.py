@@ -51,11 +51,11 @@ MISTAKES = [
     {"name": "orientation-axes-in-model-coordinates", "cell": "full-jacobian-answer", "question": "full-jacobian",
      "old": "axis = R @ joint.axis", "new": "axis = np.asarray(joint.axis)",
      "symptom": "this is the axis in the joint's own frame"},
-    # Question 4: the best step
+    # Question 4: best_step
     {"name": "smaller-is-better", "cell": "best-step-answer", "question": "best-step",
-     "old": None, "new": "best_h = 1e-11\n",
+     "old": "    return steps[int(np.argmin(errors))]", "new": "    return min(steps)",
      "symptom": "smaller is not always better"},
     {"name": "the-forward-difference-step", "cell": "best-step-answer", "question": "best-step",
-     "old": None, "new": "best_h = 1e-8\n",
+     "old": "    return steps[int(np.argmin(errors))]", "new": "    return min(steps, key=lambda h: abs(np.log10(h) + 8))",
      "symptom": "best step of a forward difference"},
 ]
