@@ -48,16 +48,16 @@ MISTAKES = [
     {"name": "unproject-zwin-as-ndc", "cell": "unproject-answer", "question": "unproject",
      "old": "2 * z - 1, 1.0", "new": "z, 1.0",
      "symptom": "zwin was used as z_ndc"},
-    # Question 2: depth (value)
+    # Question 2: depth_facts
     {"name": "depth-straight-line-guess", "cell": "depth-answer", "question": "depth",
-     "old": '"half": float(-on_axis[2])', "new": '"half": (0.5 + 50) / 2',
+     "old": '"half": float(-on_axis[2])', "new": '"half": (near + far) / 2',
      "symptom": "straight-line guess"},
     {"name": "depth-half-at-zndc-half", "cell": "depth-answer", "question": "depth",
      "old": "on_axis = unproject([320, 240, 0.5], *camera)", "new": "on_axis = unproject([320, 240, 0.75], *camera)",
      "symptom": "zwin = 0.75"},
     {"name": "depth-zndc-for-zwin", "cell": "depth-answer", "question": "depth",
-     "old": '"zwin_at_10": float(project([0.0, 0.0, -10.0], *camera)[2])',
-     "new": '"zwin_at_10": 2 * float(project([0.0, 0.0, -10.0], *camera)[2]) - 1',
+     "old": '"zwin": float(project([0.0, 0.0, -distance], *camera)[2])',
+     "new": '"zwin": 2 * float(project([0.0, 0.0, -distance], *camera)[2]) - 1',
      "symptom": "that is z_ndc"},
     # Question 3: subtree_bounds
     {"name": "bounds-box-of-boxes", "cell": "bounds-answer", "question": "bounds", "old": None, "new": BOX_OF_BOXES,

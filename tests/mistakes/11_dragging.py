@@ -38,15 +38,15 @@ MISTAKES = [
     {"name": "pull-mutates-q", "cell": "pull-answer", "question": "pull",
      "old": "    return q + L", "new": "    q += L\n    return q",
      "symptom": "changed its argument"},
-    # Question 2: one_pixel (value)
+    # Question 2: one_pixel
     {"name": "pixel-distance-for-depth", "cell": "pixel-answer", "question": "pixel",
-     "old": "depth = -(camera[0] @ np.append(A, 1.0))[2]", "new": "depth = np.linalg.norm(A - np.array([3, -2.8, 2.5]))",
+     "old": "depth = -(camera[0] @ np.append(A, 1.0))[2]", "new": "depth = np.linalg.norm(np.asarray(A) - np.asarray(eye))",
      "symptom": "distance from the eye"},
     {"name": "pixel-degrees-in-tan", "cell": "pixel-answer", "question": "pixel",
-     "old": "np.tan(np.deg2rad(40) / 2)", "new": "np.tan(40 / 2)",
+     "old": "np.tan(np.deg2rad(fovy_deg) / 2)", "new": "np.tan(fovy_deg / 2)",
      "symptom": "taken in radians"},
     {"name": "pixel-whole-field-of-view", "cell": "pixel-answer", "question": "pixel",
-     "old": "np.tan(np.deg2rad(40) / 2)", "new": "np.tan(np.deg2rad(40))",
+     "old": "np.tan(np.deg2rad(fovy_deg) / 2)", "new": "np.tan(np.deg2rad(fovy_deg))",
      "symptom": "the whole angle"},
     # Question 3: drag_along_axis
     {"name": "axis-press-offset-lost", "cell": "axis-answer", "question": "axis",
