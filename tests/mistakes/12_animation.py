@@ -38,12 +38,14 @@ MISTAKES = [
     {"name": "preference-not-projected", "cell": "preference-answer", "question": "preference",
      "old": "(J_pinv @ J - np.eye(chain.n)) @ (weight * (q - q_pref))", "new": "- weight * (q - q_pref)",
      "symptom": "projected into the null space"},
-    # Question 4: drift (value)
+    # Question 4: loop_drift
     {"name": "drift-in-radians", "cell": "drift-answer", "question": "drift",
      "old": '"drift_deg": change(one[0], one[-1])', "new": '"drift_deg": np.deg2rad(change(one[0], one[-1]))',
      "symptom": "in radians"},
     {"name": "drift-after-three-loops", "cell": "drift-answer", "question": "drift",
-     "old": '"drift_deg": change(one[0], one[-1])', "new": '"drift_deg": change(one[0], q_end)',
+     "old": "    one = warm_loop(frames_of(frames), np.asarray(q_start, dtype=float))\n",
+     "new": "    one = warm_loop(frames_of(frames), np.asarray(q_start, dtype=float))\n"
+            "    for _ in range(2):\n        one = np.vstack([one[:1], warm_loop(frames_of(frames), one[-1])])\n",
      "symptom": "that is the drift after three loops"},
     {"name": "drift-claim-rounding", "cell": "drift-answer", "question": "drift",
      "old": '"claim": "c"', "new": '"claim": "a"',

@@ -4,7 +4,7 @@ NOTEBOOK = "13-beyond-the-lecture"
 
 GAINS = "    gains = np.where(kept, s / np.where(kept, s**2 + damping**2, 1.0), 0.0)\n"
 BRACKET = "    lo, hi = 0.0, np.linalg.norm(E) / (2 * max_norm)    # size(lo) > max_norm >= size(hi)\n"
-WEIGHT = "weight_cm = 0.5 * 100"
+WEIGHT = "weight_cm = weight * scale"
 
 MISTAKES = [
     # Question 1: dls_step
@@ -40,16 +40,16 @@ MISTAKES = [
     {"name": "pose-prismatic-turns-the-hand", "cell": "pose-answer", "question": "pose",
      "old": "if j.is_revolute else np.zeros(3)", "new": "if True else np.zeros(3)",
      "symptom": "does not turn the hand"},
-    # Question 4: units (value)
+    # Question 4: scaled_compromise
     {"name": "units-weight-divided", "cell": "units-answer", "question": "units",
-     "old": WEIGHT, "new": "weight_cm = 0.5 / 100", "symptom": "it does not shrink"},
+     "old": WEIGHT, "new": "weight_cm = weight / scale", "symptom": "it does not shrink"},
     {"name": "units-weight-unchanged", "cell": "units-answer", "question": "units",
-     "old": WEIGHT, "new": "weight_cm = 0.5", "symptom": "0.5 cm"},
+     "old": WEIGHT, "new": "weight_cm = weight", "symptom": "that many small units"},
     {"name": "units-weight-squared-scale", "cell": "units-answer", "question": "units",
-     "old": WEIGHT, "new": "weight_cm = 0.5 * 100**2", "symptom": "not a squared length"},
+     "old": WEIGHT, "new": "weight_cm = weight * scale**2", "symptom": "not a squared length"},
     {"name": "units-error-in-metres", "cell": "units-answer", "question": "units",
-     "old": '"position_error_cm": float(np.linalg.norm([160.0, 60.0] - centimetres.end_point(in_cm.q)))',
-     "new": '"position_error_cm": float(np.linalg.norm([1.6, 0.6] - metres.end_point(in_m.q)))',
+     "old": '"position_error_cm": float(np.linalg.norm(scale * np.asarray(goal) - arm.end_point(result.q)))',
+     "new": '"position_error_cm": float(np.linalg.norm(scale * np.asarray(goal) - arm.end_point(result.q))) / scale',
      "symptom": "the error in metres"},
 ]
 
