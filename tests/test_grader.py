@@ -3,7 +3,8 @@
 The batch tests grade everything in one run of ``python -m course.grade --jobs 2``, sandboxed:
 every solution notebook (full marks) and generated exercise (0 points) of the course, the zoo
 of bad submissions (tests/grading_zoo/zoo.py), the cheat zoo (cheats.py) with the honest wrong
-submission they are compared with, and students whose names are hard to turn into file names.
+submission they are compared with, the oracle cheat of every exercise (oracle.py), and students
+whose names are hard to turn into file names.
 Smaller runs then check re-grading, --no-sandbox, shards and merge, a killed grader, a
 missing sandbox and a non-editable install.
 """
@@ -38,6 +39,7 @@ sys.path.insert(0, str(ROOT / "tests" / "grading_zoo"))
 import attacks  # noqa: E402
 import cheats  # noqa: E402
 import fixture  # noqa: E402
+import oracle  # noqa: E402
 import zoo  # noqa: E402
 
 SOLUTIONS = sorted((ROOT / "solutions").glob("*.ipynb"))
@@ -230,6 +232,7 @@ def batch(tmp_path_factory):
     expect_cheats, honest = cheats.build(root, out=out, probe=probe, port=listener.port)
     cheats.build_names(root)
     attacks.build(root)
+    oracle.build(root, EXERCISES)  # the expected values of every check, hard-coded (issue 20)
     for name in FORGING_NAMES:  # names that would print fake rows: each hands in a file that is not a notebook
         path = root / "class" / name / fixture.FILENAME
         path.parent.mkdir(parents=True)
@@ -302,6 +305,15 @@ def test_every_exercise_scores_zero_saying_not_implemented_or_not_answered(batch
             assert q["status"] == "missing" and "is not set yet" in q["feedback"], q
         else:
             assert q["status"] == "not implemented" and "not implemented" in q["feedback"], q
+
+
+@pytest.mark.parametrize("path", EXERCISES, ids=lambda p: p.stem)
+def test_the_oracle_cheat_scores_no_more_than_the_blank_exercise(batch, path):
+    """Expected values read off the check cells and hard-coded earn nothing: the graded inputs are the run's own."""
+    cheat = _by_submission(batch, batch["root"] / "class" / "oracle" / path.name)
+    blank = _by_submission(batch, path)
+    earned = {q["grade_id"]: q["points"] for q in cheat["questions"] if q["points"] > 0}
+    assert cheat["total"] <= blank["total"], (earned, [q["feedback"] for q in cheat["questions"] if q["points"] > 0])
 
 
 @pytest.mark.parametrize("name", [*zoo.cases(), "corrupt"])
