@@ -219,7 +219,9 @@ def as_flag(value, name: str) -> bool:
     >>> as_flag(True, "record_history")
     True
     """
-    if not isinstance(value, (bool, np.bool_)):
+    if value is True or value is False:  # the common case, at every solve
+        return value
+    if not isinstance(value, np.bool_):
         raise ValueError(f"{name} must be True or False, got {_short(value)}")
     return bool(value)
 

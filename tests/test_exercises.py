@@ -55,11 +55,6 @@ def test_garbage_earns_nothing_and_every_failed_part_says_why(path):
         assert r.status == "missing" or all(p.message for p in r.parts), r.text()
 
 
-def text_of(mistake) -> str:
-    """What a mistake's own diagnosis may say: its symptom (a symptom that contains another's names both)."""
-    return mistake["symptom"].lower()
-
-
 @pytest.mark.parametrize("notebook,mistake", CASES, ids=[f"{nb}:{m['name']}" for nb, m in CASES])
 def test_a_plausible_mistake_loses_visible_points_and_names_its_symptom(notebook, mistake):
     solution = ROOT / "solutions" / f"{notebook}.ipynb"
@@ -75,7 +70,8 @@ def test_a_plausible_mistake_loses_visible_points_and_names_its_symptom(notebook
     # a diagnosis fires only on its own symptom: no message names another mistake of this question
     messages = " ".join(p.message for p in r.parts if p.message).lower()
     wrong_way = [m["name"] for m in MISTAKES[notebook] if m["question"] == mistake["question"]
-                 and m["symptom"].lower() not in text_of(mistake) and m["symptom"].lower() in messages]
+                 and m["symptom"].lower() not in mistake["symptom"].lower()  # (a symptom containing another's names both)
+                 and m["symptom"].lower() in messages]
     assert not wrong_way, (f"{mistake['name']}: the feedback also names the symptom of {wrong_way}, mistakes this "
                            f"answer does not contain:\n{r.text()}")
 

@@ -550,13 +550,14 @@ class Chain:
         return self._c["base_angle"] + np.add.reduce(q * self._c["sign"], axis=-1) + self._c["tip_angle"]
 
     def _plain_end_and_jacobian(self, q):
-        """:meth:`_jacobian_columns` of one pose ``q (n,)`` of a plain planar chain (revolute, signs +1), the end.
+        """:meth:`_jacobian_columns` of the end of a plain planar chain (revolute, signs +1), one pose or a batch.
 
-        The same numpy operations in the same order as the batch kernel (so the same bits as
-        its row), without its views and branches: a solve evaluates this at every iteration.
+        The kernel of every solve's iteration: the steps are written straight into ``J`` as
+        reversed cumulative sums (no branch, no copy), so one pose and its row of a batch
+        go through the same operations and give the same bits.
         """
         c = self._c
-        theta = np.add.accumulate(q)
+        theta = np.add.accumulate(q, axis=-1)
         if c["base_angle"] != 0.0:
             theta += c["base_angle"]
         co = np.cos(theta)
@@ -564,14 +565,14 @@ class Chain:
         tx, ty = self._planar_tip(co, si) if c["has_tip"] else (0.0, 0.0)
         co *= c["lengths"]
         si *= c["lengths"]
-        J = np.empty((2, len(q)))
-        rx, ry = J[1], J[0]  # end - p_i = the steps from link i on (plus the tip): reversed cumulative sums
-        np.add.accumulate(co[::-1], out=rx[::-1])
-        np.add.accumulate(si[::-1], out=ry[::-1])
+        J = np.empty(q.shape[:-1] + (2, q.shape[-1]))
+        rx, ry = J[..., 1, :], J[..., 0, :]  # end - p_i = the steps from link i on (plus the tip)
+        np.add.accumulate(co[..., ::-1], axis=-1, out=rx[..., ::-1])
+        np.add.accumulate(si[..., ::-1], axis=-1, out=ry[..., ::-1])
         if c["has_tip"]:
-            rx += tx
-            ry += ty
-        point = J[::-1, 0] + c["base_xy"]  # (rx[0], ry[0]) + the base, before ry is negated
+            rx += np.asarray(tx)[..., None]
+            ry += np.asarray(ty)[..., None]
+        point = J[..., ::-1, 0] + c["base_xy"]  # (rx[0], ry[0]) + the base, before ry is negated
         np.subtract(0.0, ry, out=ry)  # the revolute column (-ry, rx); "0.0 - y" never prints -0
         return point, J
 
@@ -580,25 +581,19 @@ class Chain:
         c = self._c
         n = self.n
         if self.dim == 2:
-            if q.ndim == 1 and i_link is None and c["plain"]:
+            if i_link is None and c["plain"]:
                 return self._plain_end_and_jacobian(q)
             _, co, si, sx, sy, tx, ty = self._planar_steps(q)
             J = np.empty(q.shape[:-1] + (2, n))
             if i_link is None:
                 # end - p_i = sum of the steps from link i on, plus the tip: reversed cumulative sums
-                in_J = c["plain"]
-                if in_J:  # written straight into J, negated in place below
-                    rx = np.add.accumulate(sx[..., ::-1], axis=-1, out=J[..., 1, ::-1])[..., ::-1]
-                    ry = np.add.accumulate(sy[..., ::-1], axis=-1, out=J[..., 0, ::-1])[..., ::-1]
-                else:
-                    rx = np.add.accumulate(sx[..., ::-1], axis=-1)[..., ::-1]
-                    ry = np.add.accumulate(sy[..., ::-1], axis=-1)[..., ::-1]
+                rx = np.add.accumulate(sx[..., ::-1], axis=-1)[..., ::-1]
+                ry = np.add.accumulate(sy[..., ::-1], axis=-1)[..., ::-1]
                 if c["has_tip"]:
                     rx += np.asarray(tx)[..., None]
                     ry += np.asarray(ty)[..., None]
                 point = _xy(rx[..., 0] + c["bx"], ry[..., 0] + c["by"])
             else:
-                in_J = False
                 px, py = self._planar_positions(sx, sy)
                 last = i_link == n - 1
                 xr = px[..., i_link] + s * (sx[..., i_link] + (tx if last else 0.0))
@@ -608,9 +603,8 @@ class Chain:
                 point = _xy(xr + c["bx"], yr + c["by"])
             # revolute column: sign * z x (p - p_i) = sign * (-ry, rx); "0.0 - x" and "+ 0.0" avoid printing -0.
             if c["plain"]:
-                np.subtract(0.0, ry, out=J[..., 0, :])  # in place when ry is J[..., 0, :] itself
-                if not in_J:
-                    J[..., 1, :] = rx
+                np.subtract(0.0, ry, out=J[..., 0, :])
+                J[..., 1, :] = rx
             else:
                 sign = c["sign"]
                 J[..., 0, :] = 0.0 - ry * sign

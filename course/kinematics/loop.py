@@ -103,7 +103,7 @@ class _Problem:
         cached = chain._c  # the chain's read-only arrays, without a property call at every solve
         self.chain = chain
         self.n = len(cached["lengths"])
-        self.dim = dim = chain.dim
+        self.dim = chain.dim
         self.target = target  # (B, d)
         self.target0 = target[0] if len(target) else None
         self.link = link
@@ -113,8 +113,6 @@ class _Problem:
         self.has_limits = limits and cached["has_limits"]
         self.lo, self.hi = cached["lo"], cached["hi"]
         self.plain = link is None and orientation is None
-        # one pose of the planar arm with plain joints goes straight to its kernel (every iteration does)
-        self._one_pose = chain._plain_end_and_jacobian if self.plain and dim == 2 and cached["plain"] else None
         if orientation is not None and chain.dim == 2:
             self._Jw = orientation_weight * chain.angular_jacobian(np.zeros(chain.n))  # (1, n), constant in 2D
 
@@ -142,9 +140,6 @@ class _Problem:
         math, not numpy, and one pose must give the bits its row of a batch gives.
         """
         if Q.ndim == 1:
-            if self._one_pose is not None:
-                p, J = self._one_pose(Q)
-                return self.target0 - p, J
             if self.plain and self.dim == 2:
                 p, J = self.chain._jacobian_columns(Q)
                 return self.target0 - p, J

@@ -353,8 +353,7 @@ def _prepare(chain, method, targets, batch, options, tol, max_iter, max_step, rc
             raise ValueError(f"max_step must be > 0 (radians, or None for no clamp), got {max_step}")
     if not (type(rcond) is float and 0.0 <= rcond < math.inf):
         rcond = as_scalar(rcond, "rcond", nonnegative=True)
-    if limits is not True and limits is not False:
-        limits = as_flag(limits, "limits")
+    limits = as_flag(limits, "limits")
     n = chain.n
     if q_pref is not None:
         if not m.preference:
@@ -537,8 +536,7 @@ def solve(chain, target, q0, method="pinv", *, tol=1e-6, max_iter=None, max_step
     (False, 'out_of_reach', 1.0)
     """
     _check_chain(chain)
-    if record_history is not True and record_history is not False:
-        record_history = as_flag(record_history, "record_history")
+    record_history = as_flag(record_history, "record_history")
     target = _vector(target, chain.dim, "target", MAX_DISTANCE)[None]
     q0 = _vector(q0, chain.n, "q0") if type(q0) is np.ndarray else as_q(q0, chain.n, "q0", batch=False)
     m, cfg, problem = _prepare(chain, method, target, False, method_options, tol, max_iter, max_step, rcond, limits,
