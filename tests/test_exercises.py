@@ -180,8 +180,42 @@ MUTATIONS = {
                               "def truncated_pinv(A, rcond=1e-3):\n    A[...] = 0\n"
                               "    return np.zeros((np.shape(A)[1], np.shape(A)[0]))\n"),
     "09-transpose-and-ccd": ("transpose-answer", "transpose",
-                             "def transpose_step(J, E):\n    E[...] = 0\n    return np.zeros(np.shape(J)[1])\n"),
+                             "def step_along(J, E, d):\n    E[...] = 0\n    return np.zeros(np.shape(J)[1])\n"),
 }
+
+
+#: Issue 20: a warm-up follows its chapter but is not one of its cells retyped. Each answer below is the
+#: chapter's own cell (or the package's ready-made route) with the warm-up's signature; it must lose
+#: points, hidden tests included.
+CHAPTER_CELLS_RETYPED = {
+    "05-iterative-solver": ("clamp-answer", "clamp",  # chapter 05's clamp: one cap for every joint
+                            "def clamp_step(L, max_step=DEFAULT_MAX_STEP):\n    L = np.array(L, dtype=float)\n"
+                            "    if np.max(np.abs(L)) > max_step:\n        L = L * (max_step / np.max(np.abs(L)))\n"
+                            "    return L\n"),
+    "08-null-space-preference": ("preference-answer", "preference",  # chapter 08's homogeneous solutions
+                                 "def null_space_basis(J, rcond=1e-3):\n    return np.linalg.svd(J)[2][2:]\n"),
+    "09-transpose-and-ccd": ("transpose-answer", "transpose",  # chapter 09's transpose_direction
+                             "def step_along(J, E, d):\n    g = J.T @ E\n    Jg = J @ g\n"
+                             "    return (g @ g) / (Jg @ Jg) * g if Jg @ Jg else np.zeros(J.shape[1])\n"),
+    "11-dragging": ("pull-answer", "pull",  # the playground's own press, chapter 11
+                    "from course.interactive.controllers import DragController2D\n\n\n"
+                    "def press_grab(chain, q, point):\n"
+                    "    grab = DragController2D(chain, q0=q).pick(point, tolerance=np.inf)\n"
+                    "    return grab.link\n"),
+    "13-beyond-the-lecture": ("dls-answer", "dls",  # chapter 06's damped_step
+                              "def dls_step(J, E, damping):\n    U, s, Vt = np.linalg.svd(J, full_matrices=False)\n"
+                              "    return Vt.T @ (s / (s**2 + damping**2) * (U.T @ E))\n"),
+}
+
+
+@pytest.mark.parametrize("notebook", CHAPTER_CELLS_RETYPED)
+def test_a_warm_up_is_not_a_chapter_cell_retyped(notebook):
+    cell, question, source = CHAPTER_CELLS_RETYPED[notebook]
+    answers = answer_sources(ROOT / "solutions" / f"{notebook}.ipynb")
+    answers[cell] = source
+    results, _ = run_checks(ROOT / "solutions" / f"{notebook}.ipynb", answers)  # hidden tests included
+    r = results[question]
+    assert r.points <= r.max_points / 2, r.text()
 
 
 @pytest.mark.parametrize("notebook", MUTATIONS)

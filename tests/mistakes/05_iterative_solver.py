@@ -5,22 +5,33 @@ NOTEBOOK = "05-iterative-solver"
 MISTAKES = [
     # Question 1: clamp_step
     {"name": "clamp-in-place", "cell": "clamp-answer", "question": "clamp",
-     "old": "    L = np.array(L, dtype=float)\n    biggest = np.max(np.abs(L)) if L.size else 0.0\n"
-            "    if biggest > max_step:\n        L = L * (max_step / biggest)",
-     "new": "    L = np.asarray(L, dtype=float)\n    biggest = np.max(np.abs(L)) if L.size else 0.0\n"
-            "    if biggest > max_step:\n        L *= max_step / biggest",
+     "old": None,
+     "new": "def clamp_step(L, max_step=DEFAULT_MAX_STEP):\n    L = np.asarray(L, dtype=float)\n"
+            "    caps = np.broadcast_to(np.asarray(max_step, dtype=float), L.shape)\n"
+            "    biggest = np.max(np.abs(L) / caps) if L.size else 0.0\n"
+            "    if biggest > 1:\n        L /= biggest\n    return L\n",
      "symptom": "changed its argument"},
     {"name": "clamp-max-not-abs", "cell": "clamp-answer", "question": "clamp",
-     "old": "biggest = np.max(np.abs(L))", "new": "biggest = np.max(L)",
+     "old": "    moving = L != 0\n    factor = min(1.0, float(np.min(caps[moving] / np.abs(L[moving])))) if moving.any() else 1.0\n"
+            "    return L * factor\n",
+     "new": "    k = int(np.argmax(L))\n    return L * min(1.0, caps[k] / L[k]) if L[k] > 0 else L\n",
      "symptom": "not by its largest absolute entry"},
     {"name": "clamp-clip-each-joint", "cell": "clamp-answer", "question": "clamp",
-     "old": "    if biggest > max_step:\n        L = L * (max_step / biggest)\n    return L",
-     "new": "    return np.clip(L, -max_step, max_step)",
+     "old": "    moving = L != 0\n    factor = min(1.0, float(np.min(caps[moving] / np.abs(L[moving])))) if moving.any() else 1.0\n"
+            "    return L * factor\n",
+     "new": "    return np.clip(L, -caps, caps)\n",
      "symptom": "clipped on its own"},
     {"name": "clamp-degrees", "cell": "clamp-answer", "question": "clamp",
-     "old": "    if biggest > max_step:\n        L = L * (max_step / biggest)",
-     "new": "    if biggest > np.deg2rad(max_step):\n        L = L * (np.deg2rad(max_step) / biggest)",
+     "old": "caps[moving] / np.abs(L[moving])", "new": "np.deg2rad(caps[moving]) / np.abs(L[moving])",
      "symptom": "already in radians"},
+    {"name": "clamp-largest-joint-only", "cell": "clamp-answer", "question": "clamp",
+     "old": "    moving = L != 0\n    factor = min(1.0, float(np.min(caps[moving] / np.abs(L[moving])))) if moving.any() else 1.0\n",
+     "new": "    k = int(np.argmax(np.abs(L)))\n    factor = min(1.0, caps[k] / abs(L[k])) if L[k] else 1.0\n",
+     "symptom": "only the joint with the largest |L_i|"},
+    {"name": "clamp-smallest-cap-for-all", "cell": "clamp-answer", "question": "clamp",
+     "old": "    moving = L != 0\n    factor = min(1.0, float(np.min(caps[moving] / np.abs(L[moving])))) if moving.any() else 1.0\n",
+     "new": "    biggest = np.max(np.abs(L)) if L.size else 0.0\n    factor = min(1.0, np.min(caps) / biggest) if biggest else 1.0\n",
+     "symptom": "the smallest cap was applied"},
     # Question 2: solve_ik
     {"name": "loop-extra-step-after-min-step", "cell": "ik-loop-answer", "question": "ik-loop",
      "old": '                reason = "stalled"\n                break\n'

@@ -2,13 +2,6 @@
 
 NOTEBOOK = "08-null-space-preference"
 
-WEIGHTS_AFTER_PROJECTION = '''def preference_step(J, E, q, q_pref, weights, rcond=1e-3):
-    J = np.asarray(J, dtype=float)
-    J_plus = np.linalg.pinv(J, rcond=rcond)
-    N = J_plus @ J - np.eye(J.shape[1])
-    return J_plus @ np.asarray(E, dtype=float) + np.asarray(weights) * (N @ (np.asarray(q) - np.asarray(q_pref)))
-'''
-
 CENTRING_NAIVE = '''def centring_step(J, E, q, limits, weights, rcond=1e-3):
     lo, hi = np.asarray(limits, dtype=float).T
     centre, half = (lo + hi) / 2, (hi - lo) / 2
@@ -23,20 +16,19 @@ LECTURE_FORM_NAN = '''def lecture_form(chain, centring_weights):
 '''
 
 MISTAKES = [
-    # Question 1: preference_step (the first generation let both sign mistakes through)
-    {"name": "preference-projector-sign", "cell": "preference-answer", "question": "preference",
-     "old": "(J_plus @ J - np.eye(J.shape[1]))", "new": "(np.eye(J.shape[1]) - J_plus @ J)",
-     "symptom": "moves q away from q_pref"},
-    {"name": "preference-C-sign", "cell": "preference-answer", "question": "preference",
-     "old": "(np.asarray(q, dtype=float) - np.asarray(q_pref, dtype=float))",
-     "new": "(np.asarray(q_pref, dtype=float) - np.asarray(q, dtype=float))",
-     "symptom": "moves q away from q_pref"},
-    {"name": "preference-weights-after-projection", "cell": "preference-answer", "question": "preference",
-     "old": None, "new": WEIGHTS_AFTER_PROJECTION,
-     "symptom": "weights were applied after the projection"},
-    {"name": "preference-no-rcond", "cell": "preference-answer", "question": "preference",
-     "old": "np.linalg.pinv(J, rcond=rcond)", "new": "np.linalg.pinv(J)",
-     "symptom": "untruncated"},
+    # Question 1: null_space_basis
+    {"name": "basis-reduced-svd", "cell": "preference-answer", "question": "preference",
+     "old": "np.linalg.svd(J)", "new": "np.linalg.svd(J, full_matrices=False)", "symptom": "the reduced SVD"},
+    {"name": "basis-as-rows", "cell": "preference-answer", "question": "preference",
+     "old": "return Vt[r:].T", "new": "return Vt[r:]", "symptom": "as rows"},
+    {"name": "basis-columns-of-Vt", "cell": "preference-answer", "question": "preference",
+     "old": "return Vt[r:].T", "new": "return Vt[:, r:]", "symptom": "columns of V^T"},
+    {"name": "basis-rank-without-rcond", "cell": "preference-answer", "question": "preference",
+     "old": "r = int(np.sum(s > rcond * s[0]))", "new": "r = int(np.sum(s > 1e-12 * s[0]))",
+     "symptom": "counts every non-zero s_i"},
+    {"name": "basis-full-rank-assumed", "cell": "preference-answer", "question": "preference",
+     "old": "r = int(np.sum(s > rcond * s[0])) if s.size and s[0] > 0 else 0", "new": "r = J.shape[0]",
+     "symptom": "assumes r = m"},
     # Question 2: centring_step
     {"name": "centring-not-normalised", "cell": "centring-answer", "question": "centring",
      "old": "np.asarray(weights, dtype=float) / half**2", "new": "np.asarray(weights, dtype=float)",

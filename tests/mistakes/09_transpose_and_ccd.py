@@ -3,15 +3,21 @@
 NOTEBOOK = "09-transpose-and-ccd"
 
 MISTAKES = [
-    # Question 1: transpose_step
-    {"name": "transpose-no-step-length", "cell": "transpose-answer", "question": "transpose",
-     "old": "return (E @ Jg) / (Jg @ Jg) * g", "new": "return g",
-     "symptom": "the step length alpha is missing"},
-    {"name": "transpose-alpha-inverted", "cell": "transpose-answer", "question": "transpose",
-     "old": "return (E @ Jg) / (Jg @ Jg) * g", "new": "return (Jg @ Jg) / (g @ g) * g",
-     "symptom": "not the best length along J^T E"},
-    {"name": "transpose-no-zero-guard", "cell": "transpose-answer", "question": "transpose",
-     "old": "    if Jg @ Jg == 0.0:                  # J^T E = 0: J g = 0 only then\n        return np.zeros(J.shape[1])\n",
+    # Question 1: step_along
+    {"name": "step-along-no-length", "cell": "transpose-answer", "question": "transpose",
+     "old": "return (E @ Jd) / (Jd @ Jd) * d", "new": "return d",
+     "symptom": "the length alpha is missing"},
+    {"name": "step-along-chapter-formula", "cell": "transpose-answer", "question": "transpose",
+     "old": "return (E @ Jd) / (Jd @ Jd) * d", "new": "return (d @ d) / (Jd @ Jd) * d",
+     "symptom": "only along d = J^T E"},
+    {"name": "step-along-alpha-inverted", "cell": "transpose-answer", "question": "transpose",
+     "old": "return (E @ Jd) / (Jd @ Jd) * d", "new": "return (Jd @ Jd) / (E @ Jd) * d",
+     "symptom": "not the inverse"},
+    {"name": "step-along-sign-lost", "cell": "transpose-answer", "question": "transpose",
+     "old": "return (E @ Jd) / (Jd @ Jd) * d", "new": "return abs(E @ Jd) / (Jd @ Jd) * d",
+     "symptom": "alpha lost its sign"},
+    {"name": "step-along-no-zero-guard", "cell": "transpose-answer", "question": "transpose",
+     "old": "    if Jd @ Jd == 0.0:                  # d moves nothing: no best length\n        return np.zeros(J.shape[1])\n",
      "new": "", "symptom": "NaN"},
     # Question 2: gain_analysis
     {"name": "gain-one-over-s-squared", "cell": "gain-answer", "question": "gain",

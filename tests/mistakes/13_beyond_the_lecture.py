@@ -2,18 +2,21 @@
 
 NOTEBOOK = "13-beyond-the-lecture"
 
-GAINS = "    gains = np.where(kept, s / np.where(kept, s**2 + damping**2, 1.0), 0.0)\n"
 BRACKET = "    lo, hi = 0.0, np.linalg.norm(E) / (2 * max_norm)    # size(lo) > max_norm >= size(hi)\n"
 WEIGHT = "weight_cm = weight * scale"
 
 MISTAKES = [
     # Question 1: dls_step
     {"name": "dls-lambda-not-squared", "cell": "dls-answer", "question": "dls",
-     "old": "s**2 + damping**2", "new": "s**2 + damping", "symptom": "with the damping squared"},
-    {"name": "dls-damping-left-out", "cell": "dls-answer", "question": "dls", "old": GAINS,
-     "new": "    gains = np.where(kept, 1 / np.where(kept, s, 1.0), 0.0)\n", "symptom": "the damping was left out"},
-    {"name": "dls-zero-singular-value-divided", "cell": "dls-answer", "question": "dls", "old": GAINS,
-     "new": "    gains = s / (s**2 + damping**2)\n", "symptom": "numerically zero singular value"},
+     "old": "damping * np.eye(n)", "new": "np.sqrt(damping) * np.eye(n)", "symptom": "with the damping squared"},
+    {"name": "dls-stacked-lambda-squared", "cell": "dls-answer", "question": "dls",
+     "old": "damping * np.eye(n)", "new": "damping**2 * np.eye(n)", "symptom": "not lambda^2 I"},
+    {"name": "dls-damping-left-out", "cell": "dls-answer", "question": "dls",
+     "old": "damping * np.eye(n)", "new": "0.0 * np.eye(n)", "symptom": "the damping was left out"},
+    {"name": "dls-normal-equations", "cell": "dls-answer", "question": "dls",
+     "old": "    A = np.vstack([J, damping * np.eye(n)])\n    b = np.concatenate([E, np.zeros(n)])\n"
+            "    return np.linalg.lstsq(A, b, rcond=1e-12)[0]\n",
+     "new": "    return np.linalg.solve(J.T @ J + damping**2 * np.eye(n), J.T @ E)\n", "symptom": "the minimum-norm one"},
     # Question 2: damping_for_step
     {"name": "damping-worst-case-bound", "cell": "damping-answer", "question": "damping", "old": BRACKET,
      "new": BRACKET + "    return hi\n", "symptom": "worst-case bound"},
