@@ -27,6 +27,8 @@ _LAZY_MODULES = {
     # iterative solvers
     "kinematics.solvers": ("solve", "solve_many", "IKResult", "BatchResult", "METHODS"),
     "kinematics.loop": ("REASONS",),
+    # an animation: keyframes, a solve per frame
+    "kinematics.animation": ("interpolate_keys", "follow_path", "joint_jumps"),
     # the lecture's OpenGL in numpy (all re-exported by course.picking)
     "picking.camera": ("perspective", "ortho", "look_at", "project", "unproject", "pick_matrix"),
     "picking.rays": ("Ray", "ray_through_pixel", "ray_from_axes3d", "intersect_sphere", "intersect_box",
@@ -40,6 +42,7 @@ _LAZY_MODULES = {
     "plots.plotting": ("draw_chain", "draw_target", "draw_limits", "draw_workspace", "plot_convergence", "animate"),
     # playgrounds (ipywidgets + anywidget)
     "interactive.widgets": ("Playground", "Playground3D"),
+    "interactive.keyframes": ("KeyframePlayground",),
     "interactive.picking_playground": ("PickingPlayground",),
 }
 _LAZY = {name: module for module, names in _LAZY_MODULES.items() for name in names}

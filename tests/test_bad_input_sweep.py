@@ -216,6 +216,14 @@ CASES = [
         "max_iter": 50, "max_step": 0.05, "rcond": 1e-3, "limits": True, "q_pref": [0.0, 0.0, 0.0],
         "weights": [1.0, 1.0, 1.0], "link": None, "orientation": None, "perturbation": 0.2,
         "max_perturbations": 5, "patience": 20, "progress_rtol": 1e-6, "max_halvings": 10, "minimum_rtol": 1e-2}),
+    # an animation (chapter 12)
+    Case("interpolate_keys", course.interpolate_keys, {"keys": [[1.2, 0.8], [0.5, 0.5]], "frames_per_key": 3,
+                                                       "closed": False}),
+    Case("follow_path", course.follow_path, {"chain": ARM, "targets": [[1.2, 0.8], [0.5, 0.5]], "q0": Q3,
+                                             "start": "random", "method": "pinv", "seed": 0}),
+    Case("follow_path(previous)", course.follow_path, {"chain": ARM, "targets": [[1.2, 0.8], [0.5, 0.5]],
+                                                       "q0": Q3, "start": "previous", "max_step": 0.05}),
+    Case("joint_jumps", course.joint_jumps, {"Q": [[0.0, 0.1], [0.2, 0.3]]}),
     # picking (the lecture's OpenGL, in numpy)
     Case("perspective", course.perspective, {"fovy_deg": 60, "aspect": 1.0, "near": 1.0, "far": 10.0}),
     Case("ortho", course.ortho, {"left": -1, "right": 1, "bottom": -1, "top": 1, "near": -1, "far": 1}),
@@ -298,6 +306,10 @@ CASES = [
     Case("Playground3D", course.Playground3D, {
         "chain": ARM3D, "q0": Q4, "target": [1.0, 0.2, 0.5], "iterations": 5, "settle_iterations": 20,
         "figsize": (3, 3), "dpi": 50, "interactive": False}),
+    Case("KeyframePlayground", course.KeyframePlayground, {
+        "chain": ARM, "keys": [[1.2, 0.8], [0.5, 0.5]], "frames_per_key": 2, "closed": True, "q0": Q3,
+        "method": "pinv", "compare": "random", "seed": 0, "live_frames": 10, "jump_threshold": 30.0,
+        "figsize": (3, 3), "dpi": 50, "interactive": False, "title": "keys"}),
     Case("PickingPlayground", course.PickingPlayground, {
         "scene_or_chain": ARM, "camera": None, "q": Q3, "radius": 0.1, "region": (5.0, 5.0), "show_boxes": True,
         "show_select": True, "figsize": (3, 3), "dpi": 50, "interactive": False, "title": "pick"}),

@@ -40,7 +40,7 @@ import numpy as np
 
 from course.picking.camera import project
 
-__all__ = ["STYLES", "Placer", "chain_items_2d", "chain_items_3d", "background_2d", "background_3d",
+__all__ = ["STYLES", "Placer", "chain_items_2d", "chain_items_3d", "background_2d", "background_3d", "shifted",
            "nice_step", "workspace_points", "arc_points"]
 
 LINK_COLOR = "#1f5fa8"  # the colours of course.plots.plotting, so the figures and the playgrounds agree
@@ -363,3 +363,25 @@ def chain_items_3d(ctl, view, *, show_limits: bool = True, show_manipulability: 
         layered.append((marks_z[1], ["ring", "goal", 0, _r([marks_px[1, 0], marks_px[1, 1], GOAL_RADIUS_PX])]))
     order = sorted(range(len(layered)), key=lambda k: -layered[k][0])  # far first; ties keep the order above
     return under + [layered[k][1] for k in order]
+
+
+def shifted(items, dx: float, dy: float = 0.0) -> list:
+    """The display list ``items`` moved by ``(dx, dy)`` canvas pixels (another panel of a wider canvas).
+
+    >>> shifted([["line", "link", 0, [1, 2, 3, 4]], ["dots", "joint", [1, 2, 4]], ["text", "t", [5, 6], "a"]], 10)
+    [['line', 'link', 0, [11.0, 2.0, 13.0, 4.0]], ['dots', 'joint', [11.0, 2.0, 4.0]], ['text', 't', [15.0, 6.0], 'a']]
+    """
+    out = []
+    for item in items:
+        kind = item[0]
+        at = 2 if kind in ("poly", "dots", "text") else 3
+        p = np.asarray(item[at], dtype=float).copy()
+        stride = {"line": 2, "segs": 2, "poly": 2, "text": 2, "dots": 3, "ring": 3, "cross": 3}.get(kind)
+        if stride is None:  # arc, ellipse: one centre first
+            p[0] += dx
+            p[1] += dy
+        else:
+            p[0::stride] += dx
+            p[1::stride] += dy
+        out.append([*item[:at], _r(p), *item[at + 1:]])
+    return out

@@ -187,19 +187,23 @@ class _CanvasApp:
     def _build_canvas(self):
         from course.interactive.canvas import GeometryCanvas
 
-        w, h = self.view.size
+        w, h = self._canvas_size()
         self.canvas = GeometryCanvas(width=w, height=h, styles=self._styles(), snapshot=self.snapshot())
         self.canvas.on_pointer(self._on_pointer)
 
     def _styles(self) -> dict:
         return display.STYLES
 
+    def _canvas_size(self) -> tuple:
+        """``(width, height)`` of the canvas, pixels: the view's (an app showing several panels makes it wider)."""
+        return self.view.size
+
     # -- display ----------------------------------------------------------------------------------------
     def png(self) -> bytes:
         """The current picture as PNG bytes, drawn by matplotlib from the same display lists."""
         from course.interactive.snapshot import png_of
 
-        return png_of(self.background(), self.items(), size=self.view.size, styles=self._styles())
+        return png_of(self.background(), self.items(), size=self._canvas_size(), styles=self._styles())
 
     def _repr_mimebundle_(self, include=None, exclude=None):
         png = base64.b64encode(self.png()).decode("ascii")
