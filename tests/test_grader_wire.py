@@ -145,9 +145,10 @@ def test_every_public_class_of_the_geometry_and_results_can_cross():
     import course
     from course.grading import wire
 
-    skip = {"widgets", "canvas", "picking_playground", "controllers", "views", "display", "snapshot", "plotting"}
+    # widgets and figures stay in the kernel that draws them: course.interactive (playgrounds, controllers,
+    # views, the canvas) and course.plots never cross
     for name in course.__all__:
         obj = getattr(course, name)
         module = getattr(obj, "__module__", "")
-        if isinstance(obj, type) and module.split(".")[-1] not in skip:
+        if isinstance(obj, type) and not module.startswith(("course.interactive.", "course.plots.")):
             assert module.removeprefix("course.") in wire.PACKAGE_MODULES, f"{name} lives in {module}"

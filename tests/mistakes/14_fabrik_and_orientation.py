@@ -1,31 +1,11 @@
-"""Plausible wrong answers for solutions/13-beyond-the-lecture.ipynb (see README.md)."""
+"""Plausible wrong answers for solutions/14-fabrik-and-orientation.ipynb (see README.md)."""
 
-NOTEBOOK = "13-beyond-the-lecture"
+NOTEBOOK = "14-fabrik-and-orientation"
 
-BRACKET = "    lo, hi = 0.0, np.linalg.norm(E) / (2 * max_norm)    # size(lo) > max_norm >= size(hi)\n"
 WEIGHT = "weight_cm = weight * scale"
 
 MISTAKES = [
-    # Question 1: dls_step
-    {"name": "dls-lambda-not-squared", "cell": "dls-answer", "question": "dls",
-     "old": "damping * np.eye(n)", "new": "np.sqrt(damping) * np.eye(n)", "symptom": "with the damping squared"},
-    {"name": "dls-stacked-lambda-squared", "cell": "dls-answer", "question": "dls",
-     "old": "damping * np.eye(n)", "new": "damping**2 * np.eye(n)", "symptom": "not lambda^2 I"},
-    {"name": "dls-damping-left-out", "cell": "dls-answer", "question": "dls",
-     "old": "damping * np.eye(n)", "new": "0.0 * np.eye(n)", "symptom": "the damping was left out"},
-    {"name": "dls-normal-equations", "cell": "dls-answer", "question": "dls",
-     "old": "    A = np.vstack([J, damping * np.eye(n)])\n    b = np.concatenate([E, np.zeros(n)])\n"
-            "    return np.linalg.lstsq(A, b, rcond=1e-12)[0]\n",
-     "new": "    return np.linalg.solve(J.T @ J + damping**2 * np.eye(n), J.T @ E)\n", "symptom": "the minimum-norm one"},
-    # Question 2: damping_for_step
-    {"name": "damping-worst-case-bound", "cell": "damping-answer", "question": "damping", "old": BRACKET,
-     "new": BRACKET + "    return hi\n", "symptom": "worst-case bound"},
-    {"name": "damping-largest-entry", "cell": "damping-answer", "question": "damping",
-     "old": "        return np.linalg.norm(dls_step(J, E, lam))", "new": "        return np.max(np.abs(dls_step(J, E, lam)))",
-     "symptom": "you bounded the largest |L_i|"},
-    {"name": "damping-returns-lambda-squared", "cell": "damping-answer", "question": "damping",
-     "old": "    return hi\n", "new": "    return hi**2\n", "symptom": "lambda^2 of the right damping"},
-    # Question 3: pose_error_and_jacobian
+    # Question 1: pose_error_and_jacobian
     {"name": "pose-error-in-the-hand-frame", "cell": "pose-answer", "question": "pose",
      "old": "M = np.asarray(R_goal, dtype=float) @ R.T", "new": "M = R.T @ np.asarray(R_goal, dtype=float)",
      "symptom": "in the hand's own frame"},
@@ -43,7 +23,7 @@ MISTAKES = [
     {"name": "pose-prismatic-turns-the-hand", "cell": "pose-answer", "question": "pose",
      "old": "if j.is_revolute else np.zeros(3)", "new": "if True else np.zeros(3)",
      "symptom": "does not turn the hand"},
-    # Question 4: scaled_compromise
+    # Question 2: scaled_compromise
     {"name": "units-weight-divided", "cell": "units-answer", "question": "units",
      "old": WEIGHT, "new": "weight_cm = weight / scale", "symptom": "it does not shrink"},
     {"name": "units-weight-unchanged", "cell": "units-answer", "question": "units",
@@ -56,7 +36,7 @@ MISTAKES = [
      "symptom": "the error in metres"},
 ]
 
-# Question 5: fabrik_link_iteration
+# Question 3: fabrik_link_iteration
 FABRIK_HAND = '''def fabrik_link_iteration(chain, q, k, s, target):
     q = np.asarray(q, dtype=float)
     P = chain.joint_positions(q)
@@ -89,11 +69,4 @@ MISTAKES += [
      "symptom": "change of direction from the previous link"},
     {"name": "fabrik-link-mutates-q", "cell": "fabrik-link-answer", "question": "fabrik-link",
      "old": "    new = q.copy()\n", "new": "    new = q\n", "symptom": "changed its argument q"},
-    # Question 6: sdls_step
-    {"name": "sdls-no-final-clamp", "cell": "sdls-answer", "question": "sdls",
-     "old": "    return clamp(L, gamma_max)\n", "new": "    return L\n",
-     "symptom": "clamp the sum too"},
-    {"name": "sdls-no-direction-bound", "cell": "sdls-answer", "question": "sdls",
-     "old": "        L = L + clamp((u @ E) / s_i * v, gamma)\n", "new": "        L = L + (u @ E) / s_i * v\n",
-     "symptom": "each direction needs its own bound"},
 ]
