@@ -202,9 +202,9 @@ CHAPTER_CELLS_RETYPED = {
                     "def press_grab(chain, q, point):\n"
                     "    grab = DragController2D(chain, q0=q).pick(point, tolerance=np.inf)\n"
                     "    return grab.link\n"),
-    "13-beyond-the-lecture": ("dls-answer", "dls",  # chapter 06's damped_step
-                              "def dls_step(J, E, damping):\n    U, s, Vt = np.linalg.svd(J, full_matrices=False)\n"
-                              "    return Vt.T @ (s / (s**2 + damping**2) * (U.T @ E))\n"),
+    "13-damped-least-squares": ("dls-answer", "dls",  # chapter 06's damped_step
+                                "def dls_step(J, E, damping):\n    U, s, Vt = np.linalg.svd(J, full_matrices=False)\n"
+                                "    return Vt.T @ (s / (s**2 + damping**2) * (U.T @ E))\n"),
 }
 
 
