@@ -340,6 +340,8 @@ CASES = [
     Case("diagnose", assertions.diagnose, {"actual": [-1.0, -2.0], "expected": [1.0, 2.0], "mistakes": (),
                                        "atol": 1e-6, "rtol": 1e-6}, student=("actual",)),
     Case("describe_convergence", assertions.describe_convergence, {"errors": [1.0, 0.5, 0.1], "tol": 1e-6}),
+    Case("distinct_mistakes", assertions.distinct_mistakes, {"mistakes": (assertions.Mistake([1.0], "a sign"),),
+                                                         "expected": [2.0], "atol": 1e-9, "rtol": 1e-9}),
 ]
 
 

@@ -208,22 +208,22 @@ CHAPTER_CELLS_RETYPED = {
 }
 
 
-@pytest.mark.parametrize("notebook", CHAPTER_CELLS_RETYPED)
-def test_a_warm_up_is_not_a_chapter_cell_retyped(notebook):
-    cell, question, source = CHAPTER_CELLS_RETYPED[notebook]
+def _graded_with(notebook, cell, question, source):
+    """The question's result, hidden tests included, with the answer cell ``cell`` replaced by ``source``."""
     answers = answer_sources(ROOT / "solutions" / f"{notebook}.ipynb")
     answers[cell] = source
-    results, _ = run_checks(ROOT / "solutions" / f"{notebook}.ipynb", answers)  # hidden tests included
-    r = results[question]
+    results, _ = run_checks(ROOT / "solutions" / f"{notebook}.ipynb", answers)
+    return results[question]
+
+
+@pytest.mark.parametrize("notebook", CHAPTER_CELLS_RETYPED)
+def test_a_warm_up_is_not_a_chapter_cell_retyped(notebook):
+    r = _graded_with(notebook, *CHAPTER_CELLS_RETYPED[notebook])
     assert r.points <= r.max_points / 2, r.text()
 
 
 @pytest.mark.parametrize("notebook", MUTATIONS)
 def test_changing_an_argument_in_place_earns_nothing(notebook):
-    cell, question, source = MUTATIONS[notebook]
-    answers = answer_sources(ROOT / "solutions" / f"{notebook}.ipynb")
-    answers[cell] = source
-    results, _ = run_checks(ROOT / "solutions" / f"{notebook}.ipynb", answers)  # hidden tests included
-    r = results[question]
+    r = _graded_with(notebook, *MUTATIONS[notebook])
     assert r.points == 0, r.text()
     assert "in place" in r.text(), r.text()

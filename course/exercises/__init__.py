@@ -17,6 +17,7 @@ from course.exercises.assertions import (
     Mistake,
     describe_convergence,
     diagnose,
+    distinct_mistakes,
     expect,
     expect_choice,
     expect_close,
@@ -30,6 +31,7 @@ from course.exercises.assertions import (
 from course.exercises.checks import Points, Question
 from course.exercises.outcomes import StudentError
 
-__all__ = ["CheckFailed", "Mistake", "Points", "Question", "StudentError", "describe_convergence", "diagnose", "expect",
+__all__ = ["CheckFailed", "Mistake", "Points", "Question", "StudentError", "describe_convergence", "diagnose",
+           "distinct_mistakes", "expect",
            "expect_choice", "expect_close", "expect_number", "expect_raises", "expect_ranking", "expect_shape", "fail",
            "fmt"]

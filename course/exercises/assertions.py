@@ -216,6 +216,26 @@ class Mistake:
         return arr.shape == wrong.shape and bool(np.allclose(arr, wrong, atol=atol, rtol=rtol))
 
 
+def distinct_mistakes(mistakes: Iterable[Mistake], expected, *, atol: float = 1e-9,
+                      rtol: float = 1e-9) -> list[Mistake]:
+    """The mistakes whose value is their own on this input: not the expected value, not another's value.
+
+    Where two mistakes give the same wrong value (or a mistake gives the right one), that value
+    does not tell which was made: naming one would send the student to change the wrong thing. A
+    predicate mistake is kept unless the expected value satisfies it.
+
+    >>> ms = [Mistake([1.0], "a"), Mistake([1.0], "b"), Mistake([2.0], "c"), Mistake([3.0], "d")]
+    >>> [m.message for m in distinct_mistakes(ms, [3.0])]
+    ['c']
+    """
+    expected = as_finite(expected, "expected")
+    atol, rtol = _author_tolerances(atol, rtol)
+    mistakes = list(_author_mistakes(mistakes))
+    values = [m.value for m in mistakes if not callable(m.value)]
+    return [m for m in mistakes if not m.matches(expected, atol=atol, rtol=rtol)
+            and (callable(m.value) or sum(m.matches(v, atol=atol, rtol=rtol) for v in values) == 1)]
+
+
 def diagnose(actual, expected, mistakes: Iterable[Mistake] = (), *, atol: float = 1e-6,
              rtol: float = 1e-6) -> str:
     """What a wrong value suggests, in words a student understands ("" when nothing is recognised).
