@@ -426,7 +426,8 @@ class KeyframePlayground(_CanvasApp):
         w = float(self.view.size[0])
         items.append(["poly", "label_back", [0.0, 0.0, w, 0.0, w, y + 22.0, 0.0, y + 22.0]])  # over the grid's labels
         largest = float(jumps.max(initial=0.0))
-        items.append(["text", "panel_title", [8.0, y], f"{_TITLES[start]}: largest jump {largest:.0f}°"])
+        left = 34.0  # clear of the grid's y labels along the left edge
+        items.append(["text", "panel_title", [left, y], f"{_TITLES[start]}: largest jump {largest:.0f}°"])
         if k == 0:
             note, style = "frame 0: the first pose", "panel_note"
         else:
@@ -435,7 +436,7 @@ class KeyframePlayground(_CanvasApp):
         missed = int((~reached).sum())
         if missed:
             note += f"; {missed} frames not reached"
-        items.append(["text", style, [8.0, y + 16.0], note])
+        items.append(["text", style, [left, y + 16.0], note])
         return items
 
     def readout_text(self) -> str:
