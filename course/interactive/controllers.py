@@ -48,7 +48,7 @@ from course.picking import (
     ray_through_pixel,
 )
 
-__all__ = ["Grab", "Readout", "DragController2D", "DragController3D"]
+__all__ = ["Grab", "Readout", "DragController2D", "DragController3D", "plane_point_under_pixel"]
 
 LEFT = 1  # matplotlib's MouseButton.LEFT == 1
 #: Solver iterations per motion event for the Jacobian methods and for the sweeps (CCD, FABRIK).
@@ -416,6 +416,21 @@ class _Controller(_Observable):
                        on_limit=tuple(bool(b) for b in self.on_limit()) if self.limits else (False,) * self.chain.n)
 
 
+def plane_point_under_pixel(x, y, camera) -> np.ndarray:
+    """``(2,)`` the point of the plane z = 0 under window pixel ``(x, y)`` of ``camera = (modelview, projection,
+    viewport)``: where the ray through the pixel meets the plane.
+
+    >>> from course.interactive.views import PlaneView
+    >>> plane_point_under_pixel(50.0, 50.0, PlaneView([0.0, 0.0], 1.0, size=(100, 100)).camera()).tolist()
+    [0.0, 0.0]
+    """
+    ray = ray_through_pixel(x, y, *camera)
+    dz = ray.direction[2]
+    if abs(dz) < 1e-12:
+        raise ValueError("the view looks along the plane z = 0: a pixel has no point on it")
+    return (ray.origin - ray.origin[2] / dz * ray.direction)[:2]
+
+
 class DragController2D(_Controller):
     """Drag the target or any point of a planar chain's links with the mouse.
 
@@ -474,11 +489,7 @@ class DragController2D(_Controller):
 
     def world_from_px(self, x, y) -> np.ndarray:
         """The point of the plane z = 0 under window pixel ``(x, y)``: where the ray through the pixel meets it."""
-        ray = ray_through_pixel(x, y, *self.camera())
-        dz = ray.direction[2]
-        if abs(dz) < 1e-12:
-            raise ValueError("the view looks along the plane z = 0: a pixel has no point on it")
-        return (ray.origin - ray.origin[2] / dz * ray.direction)[:2]
+        return plane_point_under_pixel(x, y, self.camera())
 
     def press_px(self, x, y) -> str | None:
         """Press at window pixel ``(x, y)`` (y from the bottom): :meth:`press` at the world point under it."""

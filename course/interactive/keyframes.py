@@ -38,13 +38,12 @@ import numpy as np
 
 from course._validate import _short, as_finite, as_flag, as_int, as_q, as_scalar, check_magnitude
 from course.interactive import display
-from course.interactive.controllers import _Observable
+from course.interactive.controllers import _Observable, plane_point_under_pixel
 from course.interactive.views import PlaneView
 from course.interactive.widgets import _CanvasApp, canvas_size
 from course.kinematics.animation import follow_path, interpolate_keys, joint_jumps, random_starts
 from course.kinematics.chain import MAX_MAGNITUDE, Chain
 from course.kinematics.solvers import MAX_DISTANCE, METHODS, solve_many
-from course.picking import ray_through_pixel
 
 __all__ = ["KeyframeController", "KeyframePlayground", "COMPARE", "MAX_FRAMES", "KEY_STYLES"]
 
@@ -121,7 +120,7 @@ class KeyframeController(_Observable):
         self.closed_path = as_flag(closed, "closed")  # (``closed`` says whether the controller was closed)
         self._keys0 = keys.copy()
         self.keys = keys.copy()
-        self.targets = interpolate_keys(keys, self.frames_per_key, closed=self.closed_path)
+        self.targets = self._path()
         if len(self.targets) > MAX_FRAMES:
             raise ValueError(f"frames_per_key * (number of segments) must be at most {MAX_FRAMES} frames, got "
                              f"{len(self.targets)} (frames_per_key={self.frames_per_key}, {len(keys)} keys)")
@@ -137,6 +136,7 @@ class KeyframeController(_Observable):
         self.poses, self.reached = np.zeros((F, chain.n)), np.zeros(F, bool)
         self.compare_poses, self.compare_reached = np.zeros((F, chain.n)), np.zeros(F, bool)
         self._solved_for = np.full_like(self.targets, np.nan)  # the targets the poses were solved for (none yet)
+        self._jumps = {False: None, True: None}  # joint_jumps of each panel's poses, from their last solve
         self._solve()
         self._frame = 0
         self.grab = None  # the index of the key being dragged
@@ -183,6 +183,10 @@ class KeyframeController(_Observable):
         return not np.array_equal(self._solved_for, self.targets)
 
     # -- solving ----------------------------------------------------------------------------------
+    def _path(self) -> np.ndarray:
+        """The target of every frame, through the keys as they are now."""
+        return interpolate_keys(self.keys, self.frames_per_key, closed=self.closed_path)
+
     def _solve(self) -> None:
         """Solve the frames whose target changed: the left panel from the first of them on, the right one only them."""
         changed = np.flatnonzero(np.any(self.targets != self._solved_for, axis=1))
@@ -192,6 +196,7 @@ class KeyframeController(_Observable):
         run = follow_path(self.chain, self.targets[j:], self.q0 if j == 0 else self.poses[j - 1], start="previous",
                           method=self.method)
         self.poses[j:], self.reached[j:] = run.q, run.success
+        self._jumps[False] = None
         self._solve_compare(changed)
         self._solved_for = self.targets.copy()
 
@@ -199,6 +204,7 @@ class KeyframeController(_Observable):
         starts = self.q0 if self._compare == "fixed" else self._starts[rows]
         run = solve_many(self.chain, self.targets[rows], starts, method=self.method)
         self.compare_poses[rows], self.compare_reached[rows] = run.q, run.success
+        self._jumps[True] = None
 
     def move_key(self, i, xy, *, solve: bool = True) -> None:
         """Put key ``i`` at ``xy`` (world), interpolate the path again and solve the frames that changed."""
@@ -206,7 +212,7 @@ class KeyframeController(_Observable):
         xy = check_magnitude(as_finite(xy, "xy", shape=(2,)), "xy", MAX_DISTANCE)
         self.keys[i] = xy
         self.last_key = i
-        self.targets = interpolate_keys(self.keys, self.frames_per_key, closed=self.closed_path)
+        self.targets = self._path()
         if solve:
             self._solve()
         self._notify("keys")
@@ -214,15 +220,20 @@ class KeyframeController(_Observable):
     def reset(self) -> None:
         """The keys back where they started, solved again; ends any drag."""
         self.keys = self._keys0.copy()
-        self.targets = interpolate_keys(self.keys, self.frames_per_key, closed=self.closed_path)
+        self.targets = self._path()
         self._solve()
         self.grab = self.last_key = self._last_px = None
         self._notify("reset")
 
     def jumps(self, compare: bool = False) -> np.ndarray:
         """``(frames - 1,)`` largest joint change (degrees) into each frame, of the left (or right) panel's poses."""
-        Q = self.compare_poses if compare else self.poses
-        return joint_jumps(Q[:, self.chain.revolute])
+        compare = bool(compare)
+        if self._jumps[compare] is None:  # once per solve: every redraw reads them twice (panels, readout)
+            Q = self.compare_poses if compare else self.poses
+            jumps = joint_jumps(Q[:, self.chain.revolute])
+            jumps.setflags(write=False)
+            self._jumps[compare] = jumps
+        return self._jumps[compare]
 
     # -- presses, world coordinates ---------------------------------------------------------------
     def pick_key(self, xy, *, tolerance) -> int | None:
@@ -264,8 +275,7 @@ class KeyframeController(_Observable):
 
     def world_from_px(self, x, y) -> np.ndarray:
         """The point of the plane z = 0 under window pixel ``(x, y)`` of the first panel."""
-        ray = ray_through_pixel(x, y, *self.camera())
-        return (ray.origin - ray.origin[2] / ray.direction[2] * ray.direction)[:2]
+        return plane_point_under_pixel(x, y, self.camera())
 
     def press_px(self, x, y) -> int | None:
         """Press at window pixel ``(x, y)`` of any panel: grab the key within ``pixel_tolerance`` pixels, if any.

@@ -24,6 +24,7 @@ import numpy as np
 from course._validate import _short, as_finite, as_flag, as_int, as_q, check_magnitude
 from course.kinematics.chain import Chain
 from course.kinematics.solvers import MAX_DISTANCE, BatchResult, solve, solve_many
+from course.maths.transforms import wrap_angle
 
 __all__ = ["STARTS", "MAX_PATH_FRAMES", "interpolate_keys", "random_starts", "follow_path", "joint_jumps"]
 
@@ -163,5 +164,4 @@ def joint_jumps(Q) -> np.ndarray:
     Q = as_finite(Q, "Q", shape=(None, None))
     if Q.shape[1] == 0 or len(Q) < 2:
         return np.zeros(max(len(Q) - 1, 0))
-    dQ = np.angle(np.exp(1j * np.diff(Q, axis=0)))
-    return np.degrees(np.abs(dQ).max(axis=1))
+    return np.degrees(np.abs(wrap_angle(np.diff(Q, axis=0))).max(axis=1))
