@@ -28,8 +28,11 @@ def _python_only(source: str) -> str:
     return "\n".join("pass" if line.lstrip().startswith(("%", "!")) else line for line in source.splitlines())
 
 
-def run_checks(path: Path, answers: dict[str, str] | None = None) -> tuple[dict, dict]:
+def run_checks(path: Path, answers: dict[str, str] | None = None, *, until: str | None = None) -> tuple[dict, dict]:
     """Execute the code cells of ``path`` in one namespace; ``answers``: answer grade_id -> source.
+
+    ``until``: the grade id of a check cell; the cells after it are not run (its result cannot
+    depend on them), so a test about one question does not wait for the later ones.
 
     Returns ``(results, questions)``: grade id -> QuestionResult and grade id -> Question.
     Errors in answer cells are swallowed as in a notebook (the checks then report them).
@@ -56,6 +59,11 @@ def run_checks(path: Path, answers: dict[str, str] | None = None) -> tuple[dict,
             if meta.get("grade"):
                 questions[meta["grade_id"]] = ns["q"]
                 results[meta["grade_id"]] = ns["q"].result
+                if meta["grade_id"] == until:
+                    break
+        else:
+            if until is not None:
+                raise KeyError(f"{path.name} has no check cell {until!r}")
     finally:
         os.chdir(cwd)
         import matplotlib.pyplot as plt

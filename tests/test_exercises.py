@@ -59,7 +59,7 @@ def test_garbage_earns_nothing_and_every_failed_part_says_why(path):
 def test_a_plausible_mistake_loses_visible_points_and_names_its_symptom(notebook, mistake):
     solution = ROOT / "solutions" / f"{notebook}.ipynb"
     exercise = ROOT / "exercises" / f"{notebook}.ipynb"
-    results, _ = run_checks(exercise, answers_with(solution, mistake))
+    results, _ = run_checks(exercise, answers_with(solution, mistake), until=mistake["question"])
     r = results[mistake["question"]]
     visible = sum(p.points for p in r.parts) if r.parts else r.max_points
     # caught: it loses visible points, or fails a part worth none (a choice kept as feedback only, issue 20)

@@ -43,6 +43,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from course._files import CannotWrite, is_inside, publish_folder, stage_beside
+from course.config import use_one_blas_thread
 from course.lab import coursemap
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -352,6 +353,7 @@ def build(out: Path = DEFAULT_OUT, notebooks: list[Path] | None = None, *, jobs:
         pages = plan(stage, notebooks, exercises=exercises)
         built, failures = [], []
         start = time.perf_counter()
+        use_one_blas_thread()  # the kernels' (course.config.ONE_BLAS_THREAD)
         with ProcessPoolExecutor(max_workers=max(1, jobs)) as pool:
             futures = {pool.submit(_render, page, timeout): page for page in pages}
             for future, page in futures.items():

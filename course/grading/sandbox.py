@@ -37,6 +37,8 @@ from dataclasses import dataclass
 from functools import cache
 from pathlib import Path
 
+from course.config import ONE_BLAS_THREAD
+
 __all__ = ["Limits", "problem", "launch", "UidSlot", "PACKAGE_DIR", "MPL_CACHE"]
 
 #: The directory of the ``course`` package (bound read-only inside, alone).
@@ -147,7 +149,7 @@ def executor_env(package_parent: Path, *, sandboxed: bool, home: str) -> dict[st
         "PATH": os.pathsep.join(dict.fromkeys([str(Path(sys.executable).parent), "/usr/bin", "/bin"])),
         "HOME": home, "LANG": "C.UTF-8", "PYTHONPATH": str(package_parent), "PYTHONDONTWRITEBYTECODE": "1",
         "PYTHONNOUSERSITE": "1", "MPLBACKEND": "Agg", "MPLCONFIGDIR": f"{home}/matplotlib", "COURSE_GRADING": "1",
-        "OPENBLAS_NUM_THREADS": "1", "OMP_NUM_THREADS": "1", "MKL_NUM_THREADS": "1", "NUMEXPR_NUM_THREADS": "1",
+        **ONE_BLAS_THREAD,
     }
     if not sandboxed and "SYSTEMROOT" in os.environ:  # pragma: no cover - Windows
         env["SYSTEMROOT"] = os.environ["SYSTEMROOT"]

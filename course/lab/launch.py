@@ -38,6 +38,8 @@ import time
 import urllib.request
 from pathlib import Path
 
+from course.config import use_one_blas_thread
+
 __all__ = ["INDEX", "UNTRACKED", "find_course_root", "lab_command", "untracked_options", "start_lab", "LabServer",
            "main"]
 
@@ -229,6 +231,7 @@ def main(argv: list[str] | None = None) -> int:
         return 2
     print(f"Opening the course in {root}: the map {INDEX} first; chapters in notebooks/, exercises in exercises/.",
           file=sys.stderr)
+    use_one_blas_thread()  # for the kernels (course.config.ONE_BLAS_THREAD)
     if "--allow-root" in cmd and "--allow-root" not in extra:
         print("Running as root: passing --allow-root to JupyterLab.", file=sys.stderr)
     print("Stop it with Ctrl+C twice in this terminal; save your notebooks first (Ctrl+S in JupyterLab).",

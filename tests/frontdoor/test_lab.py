@@ -158,3 +158,13 @@ def test_main_without_jupyterlab_says_how_to_install_it(monkeypatch, capsys):
     monkeypatch.setattr(lab, "_become", lambda cmd, cwd: pytest.fail("started JupyterLab without it"))
     assert lab.main(["--root", str(REPO)]) == 2
     assert "pip install -e '.[lab]'" in capsys.readouterr().err
+
+
+def test_the_kernels_get_one_blas_thread_unless_the_user_chose(monkeypatch):
+    """The course's matrices are small: BLAS threads only spin (course.config.ONE_BLAS_THREAD)."""
+    seen = []
+    monkeypatch.setattr(lab, "_become", lambda cmd, cwd: seen.append(dict(os.environ)) or 0)
+    monkeypatch.delenv("OPENBLAS_NUM_THREADS", raising=False)
+    monkeypatch.setenv("OMP_NUM_THREADS", "3")
+    lab.main(["--root", str(REPO), "--no-browser"])
+    assert seen[0]["OPENBLAS_NUM_THREADS"] == "1" and seen[0]["OMP_NUM_THREADS"] == "3"
