@@ -21,6 +21,8 @@ __version__ = "0.1.0"
 # module (under course.) -> the public names it holds, imported on first use
 _LAZY_MODULES = {
     # closed forms
+    # figures: trees of bones (BVH in course.kinematics.bvh)
+    "kinematics.figure": ("Figure", "Bone"),
     "kinematics.analytic": ("two_link", "three_link", "closest_solution", "TwoLink", "ThreeLink"),
     # the SVD and pseudo-inverse
     "maths.linalg": ("svd", "pinv", "null_space_projector", "pinv_solve", "null_space_step"),

@@ -146,6 +146,10 @@ def _forbid_also(paths):
     return _question().forbid_also(paths)
 
 
+FIGURE_BONES = [course.Bone("root", None, (0.0, 0.0), (Joint.revolute(0),)),
+                course.Bone("hand", "root", (1.0, 0.0), (Joint.revolute(0),))]
+FIGURE = course.Figure(FIGURE_BONES, dim=2)
+
 HUGE_CHAIN = {"chain of 1e100": course.planar_chain([1e100] * 3)}
 
 
@@ -185,6 +189,14 @@ CASES = [
     Case("Chain.with_limits", ARM.with_limits, {"limits": [(0, 1)] * 3}),
     *[Case(f"Chain.{m}", getattr(ARM, m), {"q": Q3, "i": 1, "s": 0.5}) for m in
       ("point_on_link", "jacobian_at", "point_and_jacobian_at")],
+    # figures
+    Case("Bone", course.Bone, {"name": "hand", "parent": "root", "offset": (1.0, 0.0), "dofs": (Joint.revolute(0),)}),
+    Case("Figure", course.Figure, {"bones": FIGURE_BONES, "dim": 2, "base": np.eye(3)}),
+    Case("Figure.from_chain", course.Figure.from_chain, {"chain": ARM}),
+    *[Case(f"Figure.{m}", getattr(FIGURE, m), {"q": [0.1, 0.2], "name": "hand", "s": 0.5}) for m in
+      ("point", "jacobian", "point_and_jacobian")],
+    Case("Figure.frames", FIGURE.frames, {"q": [0.1, 0.2]}),
+    Case("Figure.path", FIGURE.path, {"name": "hand"}),
     # analytic
     Case("two_link", course.two_link, {"l1": 1.0, "l2": 1.0, "target": [1.0, 1.0], "tol": 1e-9}),
     Case("three_link", course.three_link, {"l1": 1.0, "l2": 1.0, "l3": 0.5, "target": [1.0, 1.5], "phi": 1.0,
@@ -362,7 +374,7 @@ def test_the_table_covers_every_public_callable():
 
 def _bad_numbers(value, depth=0) -> bool:
     """Whether a returned value presents a NaN or inf as a number (walks containers and result classes)."""
-    if depth > 6 or isinstance(value, (Chain, Joint, Node, str, bytes)):
+    if depth > 6 or isinstance(value, (Chain, Joint, course.Figure, course.Bone, Node, str, bytes)):
         return False
     if isinstance(value, (float, np.floating)):
         return not math.isfinite(value)
