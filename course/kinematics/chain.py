@@ -117,6 +117,12 @@ class Joint:
         return self.kind == REVOLUTE
 
 
+def _check_dim(dim) -> int:
+    if isinstance(dim, (bool, np.bool_)) or not isinstance(dim, (int, np.integer)) or dim not in (2, 3):
+        raise ValueError(f"dim must be 2 or 3, got {_short(dim)}")
+    return int(dim)
+
+
 def _check_transform(T, dim: int, name: str) -> np.ndarray:
     """A rigid (d+1, d+1) transform; a (d,) vector is taken as a pure translation."""
     if T is None:
@@ -165,10 +171,7 @@ class Chain:
     _c: dict = field(init=False, repr=False)
 
     def __post_init__(self):
-        if isinstance(self.dim, (bool, np.bool_)) or not isinstance(self.dim, (int, np.integer)) or \
-                self.dim not in (2, 3):
-            raise ValueError(f"dim must be 2 or 3, got {_short(self.dim)}")
-        object.__setattr__(self, "dim", int(self.dim))
+        object.__setattr__(self, "dim", _check_dim(self.dim))
         joints = as_sequence(self.joints, "joints", "a sequence of Joint")
         if not joints:
             raise ValueError("joints must contain at least one Joint")

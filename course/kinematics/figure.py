@@ -35,7 +35,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from course._validate import _short, as_finite, as_q, as_scalar, as_sequence, check_magnitude
-from course.kinematics.chain import MAX_MAGNITUDE, Chain, Joint
+from course.kinematics.chain import MAX_MAGNITUDE, Chain, Joint, _check_dim, _check_transform
 
 __all__ = ["Bone", "Figure"]
 
@@ -92,10 +92,7 @@ class Figure:
     _c: dict = field(init=False, repr=False)
 
     def __post_init__(self):
-        if isinstance(self.dim, (bool, np.bool_)) or not isinstance(self.dim, (int, np.integer)) or \
-                self.dim not in (2, 3):
-            raise ValueError(f"dim must be 2 or 3, got {_short(self.dim)}")
-        object.__setattr__(self, "dim", int(self.dim))
+        object.__setattr__(self, "dim", _check_dim(self.dim))
         bones = as_sequence(self.bones, "bones", "a sequence of Bone")
         if not bones:
             raise ValueError("bones must contain at least the root Bone")
@@ -122,12 +119,7 @@ class Figure:
             index[b.name] = i
             parents.append(-1 if b.parent is None else index[b.parent])
         object.__setattr__(self, "bones", bones)
-        base = np.eye(self.dim + 1) if self.base is None else as_finite(self.base, "base",
-                                                                          shape=(self.dim + 1, self.dim + 1))
-        R = base[: self.dim, : self.dim]
-        if not np.allclose(R.T @ R, np.eye(self.dim), atol=1e-9) or np.linalg.det(R) < 0:
-            raise ValueError("base must be a rigid transform (a rotation and a translation)")
-        base = base.copy()
+        base = _check_transform(self.base, self.dim, "base")  # as a chain's base
         base.setflags(write=False)
         object.__setattr__(self, "base", base)
         dofs = [dof for b in bones for dof in b.dofs]
