@@ -56,7 +56,7 @@ MAX_STR = 1_000_000
 _SAFE_INT = 2**53
 _NUMERIC_KINDS = "biufc"
 #: Modules of the package whose public classes cross as data (the geometry and the results).
-PACKAGE_MODULES = ("kinematics.chain", "kinematics.analytic", "kinematics.solvers", "maths.linalg",
+PACKAGE_MODULES = ("kinematics.chain", "kinematics.figure", "kinematics.analytic", "kinematics.solvers", "maths.linalg",
                    "maths.transforms", "maths.geometry", "picking.camera", "picking.rays", "picking.scene",
                    "picking.picking2d", "picking.selection", "picking.dragging")
 

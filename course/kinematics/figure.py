@@ -132,7 +132,9 @@ class Figure:
         limits = np.array([d.limits for d in dofs], dtype=float).reshape(-1, 2)
         limits.setflags(write=False)
         moves.setflags(write=False)
+        revolute = np.array([d.is_revolute for d in dofs], dtype=bool)
         object.__setattr__(self, "_c", {"index": index, "parents": tuple(parents), "dofs": tuple(dofs),
+                                        "revolute": revolute,
                                         "owner": owner, "moves": moves, "limits": limits})
 
     # -- description ----------------------------------------------------------------------
@@ -238,19 +240,29 @@ class Figure:
 
     def point_and_jacobian(self, q, name: str, s: float = 1.0):
         """``(point(q, name, s), jacobian(q, name, s))`` computed together."""
-        i, s = self._where(name, s)
-        q = self._q(q)
-        _, p, w, o = self._world(q)
-        parent = self._c["parents"][i]
-        x = p[..., i, :] if s == 1.0 else (1.0 - s) * p[..., parent, :] + s * p[..., i, :]
-        revolute = np.array([d.is_revolute for d in self._c["dofs"]], dtype=bool)
-        own = self._c["owner"] == i
-        # a dof of the bone itself moves only the bone's joint, so the point by s of its motion
-        tip = np.where(own[:, None], p[..., i, None, :], x[..., None, :])
-        cols = np.where(revolute[:, None], np.cross(w, tip - o), w)
-        cols = np.where(own[:, None], s * cols, cols)
-        cols = np.where(self._c["moves"][i][:, None], cols + 0.0, 0.0)  # "+ 0.0": no -0 printed
-        return x[..., : self.dim], np.swapaxes(cols, -1, -2)[..., : self.dim, :]
+        where = [self._where(name, s)]
+        P, J = self._points_and_jacobians(self._q(q), where)
+        return P[..., 0, :], J[..., 0, :, :]
+
+    def _points_and_jacobians(self, Q, where):
+        """Points ``(..., k, d)`` and Jacobians ``(..., k, d, n)`` of ``where`` (``[(bone index, s)]``, checked)
+        at the poses ``Q (..., n)``, from one pass of forward kinematics."""
+        _, p, w, o = self._world(Q)
+        revolute = self._c["revolute"]
+        P = np.empty(Q.shape[:-1] + (len(where), 3))
+        J = np.empty(Q.shape[:-1] + (len(where), 3, self.n))
+        for k, (i, s) in enumerate(where):
+            parent = self._c["parents"][i]
+            x = p[..., i, :] if s == 1.0 else (1.0 - s) * p[..., parent, :] + s * p[..., i, :]
+            own = self._c["owner"] == i
+            # a dof of the bone itself moves only the bone's joint, so the point by s of its motion
+            tip = np.where(own[:, None], p[..., i, None, :], x[..., None, :])
+            cols = np.where(revolute[:, None], np.cross(w, tip - o), w)
+            cols = np.where(own[:, None], s * cols, cols)
+            cols = np.where(self._c["moves"][i][:, None], cols + 0.0, 0.0)  # "+ 0.0": no -0 printed
+            P[..., k, :] = x
+            J[..., k, :, :] = np.swapaxes(cols, -1, -2)
+        return P[..., : self.dim], J[..., : self.dim, :]
 
     def point(self, q, name: str, s: float = 1.0) -> np.ndarray:
         """World position ``(d,)`` (batched ``(B, d)``) of the point at fraction ``s`` of bone ``name``.
@@ -263,6 +275,12 @@ class Figure:
     def jacobian(self, q, name: str, s: float = 1.0) -> np.ndarray:
         """Jacobian ``(d, n)`` (batched ``(B, d, n)``) of :meth:`point`: zero columns off its path."""
         return self.point_and_jacobian(q, name, s)[1]
+
+    def _solve(self, targets, q0, **kwargs):
+        """What :func:`course.solve` does with a figure (:func:`course.kinematics.figure_solve.solve_figure`)."""
+        from course.kinematics.figure_solve import solve_figure
+
+        return solve_figure(self, targets, q0, **kwargs)
 
     # -- other forms ----------------------------------------------------------------------
     @classmethod

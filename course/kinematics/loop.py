@@ -99,6 +99,8 @@ def _reach(chain: Chain, link, limits: bool):
 class _Problem:
     """Targets (B, d) of one chain, with the optional link point and orientation, and the loop's scales."""
 
+    project = None  # a chain has no constraint to restore after a step (see figure_solve)
+
     def __init__(self, chain: Chain, target, link, orientation, orientation_weight, limits: bool):
         cached = chain._c  # the chain's read-only arrays, without a property call at every solve
         self.chain = chain
@@ -386,6 +388,8 @@ def _try(problem, q, L, targets):
     qn = q + L
     if problem.has_limits:
         qn = np.minimum(np.maximum(qn, problem.lo), problem.hi)
+    if problem.project is not None:  # a figure's pins: back onto them, where the step's curvature left them
+        qn = problem.project(qn)
     E, J = problem.evaluate(qn, targets)
     return qn, E, J, (math.sqrt(E.dot(E)) if E.ndim == 1 else _norms(E))
 

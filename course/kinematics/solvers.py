@@ -91,7 +91,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from course._validate import TOO_LARGE, as_finite, as_flag, as_int, as_q, as_scalar
-from course.kinematics.chain import _as_chain
+from course.kinematics.chain import Chain, _as_chain
 from course.kinematics.loop import _CONVERGED, _REASON_OF_CODE, _norms, _Problem, _run, _Settings
 from course.kinematics.steps import (
     _singular_values,
@@ -167,6 +167,9 @@ class IKResult:
     history : tuple of Step
         ``history[0]`` is the starting pose (step zeros), then one record per iteration;
         empty when ``record_history=False``.
+    point_errors : dict or None
+        For a figure: each target's and pin's name -> its distance from where it should be
+        (which one is missed, and by how much). None for a chain.
     """
 
     q: np.ndarray
@@ -175,6 +178,7 @@ class IKResult:
     error: float
     reason: str
     history: tuple = ()
+    point_errors: dict | None = None
 
     @property
     def errors(self) -> np.ndarray:
@@ -439,8 +443,12 @@ def solve(chain, target, q0, method="pinv", *, tol=1e-6, max_iter=None, max_step
           record_history=True, perturbation=LOOP_DEFAULTS["perturbation"],
           max_perturbations=LOOP_DEFAULTS["max_perturbations"], patience=LOOP_DEFAULTS["patience"],
           progress_rtol=LOOP_DEFAULTS["progress_rtol"], max_halvings=LOOP_DEFAULTS["max_halvings"],
-          minimum_rtol=LOOP_DEFAULTS["minimum_rtol"], **method_options) -> IKResult:
+          minimum_rtol=LOOP_DEFAULTS["minimum_rtol"], pins=None, **method_options) -> IKResult:
     """Inverse kinematics: joint parameters ``q`` with ``f(q) = target``, starting from ``q0``.
+
+    For a :class:`~course.kinematics.figure.Figure`, ``target`` is a dict of points and targets,
+    ``pins`` the points held where they are and ``weights`` the targets' weights: see
+    :func:`course.kinematics.figure_solve.solve_figure`.
 
     The loop of :func:`solve_many` on a batch of one, with its history.
 
@@ -535,6 +543,15 @@ def solve(chain, target, q0, method="pinv", *, tol=1e-6, max_iter=None, max_step
     >>> far.success, far.reason, round(far.error, 4)
     (False, 'out_of_reach', 1.0)
     """
+    if type(chain) is not Chain and hasattr(chain, "_solve"):  # a figure: it knows its solver (no import circle)
+        return chain._solve(target, q0, method=method, pins=() if pins is None else pins, weights=weights, tol=tol,
+                            max_iter=max_iter, max_step=max_step, rcond=rcond, limits=limits, q_pref=q_pref,
+                            link=link, orientation=orientation, record_history=record_history,
+                            perturbation=perturbation, max_perturbations=max_perturbations, patience=patience,
+                            progress_rtol=progress_rtol, max_halvings=max_halvings, minimum_rtol=minimum_rtol,
+                            **method_options)
+    if pins is not None:
+        raise ValueError("pins need a course.Figure: a chain has one end point")
     _check_chain(chain)
     record_history = as_flag(record_history, "record_history")
     target = _vector(target, chain.dim, "target", MAX_DISTANCE)[None]
