@@ -196,6 +196,10 @@ CASES = [
     *[Case(f"Figure.{m}", getattr(FIGURE, m), {"q": [0.1, 0.2], "name": "hand", "s": 0.5}) for m in
       ("point", "jacobian", "point_and_jacobian")],
     Case("Figure.frames", FIGURE.frames, {"q": [0.1, 0.2]}),
+    Case("solve(figure)", lambda target, q0, **kw: course.solve(FIGURE, target, q0, **kw),
+         {"target": {"hand": [1.0, 1.0]}, "q0": [0.1, 0.2], "pins": ["root"], "weights": {"hand": 2.0},
+          "method": "dls", "tol": 1e-6, "max_step": 0.05, "max_iter": 50}, names={"target": "targets"},
+         of=course.solve),
     Case("Figure.path", FIGURE.path, {"name": "hand"}),
     # analytic
     Case("two_link", course.two_link, {"l1": 1.0, "l2": 1.0, "target": [1.0, 1.0], "tol": 1e-9}),

@@ -36,7 +36,7 @@ from dataclasses import replace
 
 import numpy as np
 
-from course._validate import _short, as_finite, as_flag, as_q, as_scalar
+from course._validate import _short, as_finite, as_flag, as_q, as_scalar, as_sequence
 from course.kinematics.loop import _CONVERGED, _REASON_OF_CODE, _norms, _run, _Settings
 from course.kinematics.solvers import (
     DEFAULT_MAX_STEP,
@@ -129,11 +129,17 @@ def _prioritised(method, pin_rows: int, blocks):
 
 
 def _point(figure, key, what):
-    """``(bone index, s)`` of a point named ``name`` or ``(name, s)``."""
-    name, s = (key, 1.0) if isinstance(key, str) else (tuple(key) if isinstance(key, (tuple, list)) else (key, None))
-    if s is None or isinstance(key, (tuple, list)) and len(key) != 2:
+    """``((bone index, s), name)`` of a point named ``name`` or ``(name, s)``."""
+    if isinstance(key, str):
+        name, s = key, 1.0
+    elif isinstance(key, (tuple, list)) and len(key) == 2:
+        name, s = key
+    else:
         raise ValueError(f"each of {what} must be a bone's name or a pair (name, s), got {_short(key)}")
-    return figure._where(name, s), name
+    try:
+        return figure._where(name, s), name
+    except ValueError as exc:
+        raise ValueError(f"{what}: {exc}") from None
 
 
 def solve_figure(figure, targets, q0, method="pinv", *, pins=(), weights=None, tol=1e-6, max_iter=None,
@@ -158,8 +164,7 @@ def solve_figure(figure, targets, q0, method="pinv", *, pins=(), weights=None, t
     q0 = as_q(q0, figure.n, "q0", batch=False)
     if not isinstance(targets, dict) or not targets:
         raise ValueError(f"targets must be a dict of bone name (or (name, s)) -> target, got {_short(targets)}")
-    if isinstance(pins, str):
-        pins = (pins,)
+    pins = (pins,) if isinstance(pins, str) else as_sequence(pins, "pins", "a sequence of bone names")
     where, names, goals = [], [], []
     for key in pins:
         (i, s), name = _point(figure, key, "pins")
