@@ -45,6 +45,7 @@ _LAZY_MODULES = {
     # playgrounds (ipywidgets + anywidget)
     "interactive.widgets": ("Playground", "Playground3D"),
     "interactive.keyframes": ("KeyframePlayground",),
+    "interactive.figure_playground": ("FigurePlayground",),
     "interactive.picking_playground": ("PickingPlayground",),
 }
 _LAZY = {name: module for module, names in _LAZY_MODULES.items() for name in names}

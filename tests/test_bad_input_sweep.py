@@ -201,6 +201,8 @@ CASES = [
           "method": "dls", "tol": 1e-6, "max_step": 0.05, "max_iter": 50}, names={"target": "targets"},
          of=course.solve),
     Case("Figure.path", FIGURE.path, {"name": "hand"}),
+    Case("FigurePlayground", course.FigurePlayground, {"figure": FIGURE, "q0": [0.1, 0.2], "pins": ["root"],
+                                                       "method": "dls", "iterations": 30, "interactive": False}),
     # analytic
     Case("two_link", course.two_link, {"l1": 1.0, "l2": 1.0, "target": [1.0, 1.0], "tol": 1e-9}),
     Case("three_link", course.three_link, {"l1": 1.0, "l2": 1.0, "l3": 0.5, "target": [1.0, 1.5], "phi": 1.0,
