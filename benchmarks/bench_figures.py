@@ -17,7 +17,8 @@ Rows, each timed target by target with the references interleaved (CPU time, med
 * ``drag event``: what one mouse move costs in a playground: a solve from the previous pose to a
   target 1 cm further, the lecture's clamp, as a drag would call it.
 
-Batched solving of figures (``solve_many``) is not built yet: no row.
+* ``solve_many dls``: the same targets of a case as one batch (``course.solve_many``), time per target,
+  best of 3 runs; beside it the plain loop's median.
 
 Usage: ``python benchmarks/bench_figures.py [--targets 100]``
 """
@@ -113,18 +114,21 @@ def main(argv=None):
     rng = np.random.default_rng(24)
     print(f"figure: {len(figure.bones)} bones, {figure.n} joints; {args.targets} targets a case; CPU ms, medians\n")
     print("| case | solve dls (no clamp) | iters | plain loop | iters | ratio | solve pinv (2 deg) | iters | "
-          "drag event (pinv, 1 cm) | success dls / pinv / plain |")
-    print("|---|---|---|---|---|---|---|---|---|---|")
+          "drag event (pinv, 1 cm) | solve_many dls, per target | success dls / pinv / plain |")
+    print("|---|---|---|---|---|---|---|---|---|---|---|")
     revolute_owner = np.repeat(np.arange(len(figure.bones)), [len(b.dofs) for b in figure.bones])
     for case, (names, pins) in CASES.items():
         pinned = np.isin(revolute_owner, [figure.names.index(b) for p in pins for b in figure.path(p)])
         rows = {k: [] for k in ("dls", "plain", "pinv", "drag", "it_dls", "it_plain", "it_pinv", "ok_dls", "ok_pinv",
                                 "ok_plain")}
+        batch_q0, batch_goals = [], []
         for _ in range(args.targets):
             q0 = rng.uniform(-0.3, 0.3, figure.n)
             pose = q0 + np.where(pinned, 0.0, rng.uniform(-0.5, 0.5, figure.n))
             goals = np.array([figure.point(pose, n) for n in names])
             targets = dict(zip(names, goals, strict=True))
+            batch_q0.append(q0)
+            batch_goals.append(goals)
             t, res = timed(lambda t=targets, q=q0, p=pins: course.solve(figure, t, q, method="dls", pins=p,
                                                                         max_step=None, record_history=False))
             rows["dls"].append(t)
@@ -149,13 +153,18 @@ def main(argv=None):
                                                                         max_iter=20, record_history=False))
             rows["drag"].append(t)
 
+        many = {n: np.array([g[j] for g in batch_goals]) for j, n in enumerate(names)}
+        Q0 = np.array(batch_q0)
+        best = min(timed(lambda m=many, p=pins, q=Q0: course.solve_many(figure, m, q, method="dls", pins=p,
+                                                                        max_step=None))[0] for _ in range(3))
+
         def ms(key, rows=rows):
             return 1e3 * statistics.median(rows[key])
 
         ratio = ms("dls") / ms("plain")
         print(f"| {case} | {ms('dls'):.2f} | {statistics.median(rows['it_dls']):.0f} | {ms('plain'):.2f} | "
               f"{statistics.median(rows['it_plain']):.0f} | {ratio:.2f}x | {ms('pinv'):.2f} | "
-              f"{statistics.median(rows['it_pinv']):.0f} | {ms('drag'):.2f} | "
+              f"{statistics.median(rows['it_pinv']):.0f} | {ms('drag'):.2f} | {1e3 * best / args.targets:.2f} | "
               f"{np.mean(rows['ok_dls']):.0%} / {np.mean(rows['ok_pinv']):.0%} / {np.mean(rows['ok_plain']):.0%} |")
 
 

@@ -206,3 +206,32 @@ def test_a_frame_edited_by_ik_keeps_the_feet_and_the_other_frames(tmp_path):
     np.testing.assert_allclose(back, edited, rtol=2e-16, atol=1e-300)
     with pytest.raises(ValueError, match="frame must be"):
         edit_frame(figure, motion, 12, {"LeftHand": hand})
+
+
+@pytest.mark.parametrize("method", METHODS)
+def test_a_batch_of_figure_solves_is_each_row_solved_alone(method):
+    rng = np.random.default_rng(9)
+    figure = walker(2)
+    B = 6
+    Q0 = np.array([start(figure, rng) for _ in range(B)])
+    pins = ["l_foot", "r_foot"]
+    goals = np.array([feasible_pull(figure, q0, pins, "l_tip", rng) for q0 in Q0])
+    goals[-1] += [5.0, 0.0]  # one row out of reach
+    out = course.solve_many(figure, {"l_tip": goals}, Q0, method=method, pins=pins, max_iter=2000)
+    for k in range(B):
+        one = course.solve(figure, {"l_tip": goals[k]}, Q0[k], method=method, pins=pins, max_iter=2000)
+        assert out.success[k] == one.success and out.reason[k] == one.reason
+        np.testing.assert_allclose(out.q[k], one.q, atol=1e-9)
+        for p in pins:  # every row keeps its own feet
+            assert np.linalg.norm(figure.point(out.q[k], p) - figure.point(Q0[k], p)) < TOL
+    assert out.success[:-1].all() and not out.success[-1]
+
+
+def test_a_batch_needs_rows_of_the_same_length():
+    figure = Figure.from_chain(course.planar_chain([1.0, 1.0, 1.0]))
+    with pytest.raises(ValueError, match="same number of rows"):
+        course.solve_many(figure, {"end": np.ones((3, 2)), "j2": np.ones((2, 2))}, [0.1, 0.2, 0.3])
+    with pytest.raises(ValueError, match=r"q0 must have shape"):
+        course.solve_many(figure, {"end": np.ones((3, 2))}, np.zeros((2, 3)))
+    with pytest.raises(ValueError, match="pins need a course.Figure"):
+        course.solve_many(course.planar_chain([1.0, 1.0]), [[1.0, 1.0]], [0.1, 0.2], pins=["j0"])

@@ -282,6 +282,12 @@ class Figure:
 
         return solve_figure(self, targets, q0, **kwargs)
 
+    def _solve_many(self, targets, q0, **kwargs):
+        """What :func:`course.solve_many` does with a figure (``figure_solve.solve_many_figure``)."""
+        from course.kinematics.figure_solve import solve_many_figure
+
+        return solve_many_figure(self, targets, q0, **kwargs)
+
     # -- other forms ----------------------------------------------------------------------
     @classmethod
     def from_chain(cls, chain: Chain) -> Figure:

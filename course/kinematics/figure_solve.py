@@ -42,13 +42,14 @@ from course.kinematics.solvers import (
     DEFAULT_MAX_STEP,
     LOOP_DEFAULTS,
     MAX_DISTANCE,
+    BatchResult,
     IKResult,
     Step,
     _get_method,
     _loop_options,
 )
 
-__all__ = ["solve_figure", "FIGURE_METHODS"]
+__all__ = ["solve_figure", "solve_many_figure", "FIGURE_METHODS"]
 
 #: The methods that work on a figure's stacked tasks.
 FIGURE_METHODS = ("pinv", "dls", "sdls", "transpose")
@@ -64,9 +65,9 @@ class _FigureProblem:
         self.pin_tol, self.rcond = 1e-3 * tol, rcond
         self.figure, self.where, self.pins = figure, where, pins
         self.n, self.dim = figure.n, figure.dim
-        self.goal = goals  # (k, d)
+        self.goal = goals  # (B, k, d): the pins' places and the targets, one row of the batch each
         self.w = row_weights  # (k,)
-        self.target = goals[None]
+        self.target = goals
         self.use_limits = limits
         self.lo, self.hi = figure.limits.T
         self.has_limits = limits and bool(np.isfinite(figure.limits).any())
@@ -74,12 +75,16 @@ class _FigureProblem:
         span = self.hi - self.lo
         self.joint_scale = np.where(figure._c["revolute"], 1.0, np.where(np.isfinite(span) & (span > 0), span, size))
 
-    def project(self, Q, iterations: int = 5):
+    def _goal(self, Q, rows):
+        """The goals of the poses ``Q``: of the first row for one pose, else of ``rows`` (None: all, in order)."""
+        return self.goal[0] if Q.ndim == 1 else (self.goal if rows is None else self.goal[rows])
+
+    def project(self, Q, rows=None, iterations: int = 5):
         """``Q`` moved back onto the pins (Gauss-Newton on the pins' rows alone): a step of the pull keeps
         them only to first order, and its curvature would let them creep."""
         if not self.pins:
             return Q
-        where, goal = self.where[: self.pins], self.goal[: self.pins]
+        where, goal = self.where[: self.pins], self._goal(Q, rows)[..., : self.pins, :]
         for _ in range(iterations):
             P, J = self.figure._points_and_jacobians(Q, where)
             E = (goal - P).reshape(Q.shape[:-1] + (-1,))
@@ -96,14 +101,15 @@ class _FigureProblem:
 
     def evaluate(self, Q, rows=None):
         P, J = self.figure._points_and_jacobians(Q, self.where)
-        E = (self.goal - P) * self.w[:, None]
+        E = (self._goal(Q, rows) - P) * self.w[:, None]
         J = J * self.w[:, None, None]
         m = len(self.where) * self.dim
         return E.reshape(Q.shape[:-1] + (m,)), J.reshape(Q.shape[:-1] + (m, self.n))
 
-    def misses(self, q) -> dict:
-        P, _ = self.figure._points_and_jacobians(q, self.where)
-        return np.linalg.norm(self.goal - P, axis=-1)
+    def misses(self, Q, rows=None) -> np.ndarray:
+        """``(..., k)`` each point's distance from its goal (unweighted)."""
+        P, _ = self.figure._points_and_jacobians(Q, self.where)
+        return np.linalg.norm(self._goal(Q, rows) - P, axis=-1)
 
 
 def _prioritised(method, pin_rows: int, blocks):
@@ -142,14 +148,8 @@ def _point(figure, key, what):
         raise ValueError(f"{what}: {exc}") from None
 
 
-def solve_figure(figure, targets, q0, method="pinv", *, pins=(), weights=None, tol=1e-6, max_iter=None,
-                 max_step=DEFAULT_MAX_STEP, rcond=1e-3, limits=True, record_history=True, **options) -> IKResult:
-    """Inverse kinematics of a figure: points of bones to their targets, ``pins`` held where they are at ``q0``.
-
-    ``targets`` maps a bone's name (or ``(name, s)``) to its target ``(d,)``; ``weights`` maps some of
-    them to a weight > 0 (default 1). The other arguments are :func:`course.solve`'s. The result's
-    ``point_errors`` maps every target's and pin's name to its distance from where it should be.
-    """
+def _setup(figure, targets, q0, method, pins, weights, tol, max_iter, max_step, rcond, limits, options, batch):
+    """Check a figure solve's arguments; returns ``(stepper, problem, settings, q0 (B, n), names)``."""
     method = _get_method(method)
     if method.name not in FIGURE_METHODS:
         raise ValueError(f"method must be one of {list(FIGURE_METHODS)} for a figure, got {method.name!r}")
@@ -159,18 +159,26 @@ def solve_figure(figure, targets, q0, method="pinv", *, pins=(), weights=None, t
             raise ValueError(f"{unsupported} is not supported for a figure (one target per point of a bone)")
         options.pop(unsupported, None)
     options = method.check_options(options) if options else {}
-    record_history = as_flag(record_history, "record_history")
     limits = as_flag(limits, "limits")
-    q0 = as_q(q0, figure.n, "q0", batch=False)
     if not isinstance(targets, dict) or not targets:
         raise ValueError(f"targets must be a dict of bone name (or (name, s)) -> target, got {_short(targets)}")
+    d = figure.dim
+    goals = {key: as_finite(goal, f"targets[{key!r}]", shape=(None, d) if batch else (d,)).reshape(-1, d)
+             for key, goal in targets.items()}
+    B = len(next(iter(goals.values())))
+    if any(len(g) != B for g in goals.values()):
+        raise ValueError(f"targets must all have the same number of rows, got {[len(g) for g in goals.values()]}")
+    q0 = as_q(q0, figure.n, "q0", batch=batch)
+    if q0.ndim == 1:
+        q0 = np.broadcast_to(q0, (B, figure.n)).copy()
+    elif len(q0) != B:
+        raise ValueError(f"q0 must have shape ({figure.n},) or ({B}, {figure.n}) for {B} targets, got {q0.shape}")
     pins = (pins,) if isinstance(pins, str) else as_sequence(pins, "pins", "a sequence of bone names")
-    where, names, goals = [], [], []
+    where, names = [], []
     for key in pins:
         (i, s), name = _point(figure, key, "pins")
         where.append((i, s))
         names.append(name)
-    pin_points = figure._points_and_jacobians(q0, where)[0] if where else np.zeros((0, figure.dim))
     weights = {} if weights is None else weights
     if not isinstance(weights, dict):
         raise ValueError(f"weights must be a dict of target name -> weight > 0, got {_short(weights)}")
@@ -178,30 +186,43 @@ def solve_figure(figure, targets, q0, method="pinv", *, pins=(), weights=None, t
     if unknown:
         raise ValueError(f"weights names {unknown}, which are not targets ({list(targets)})")
     row_weights = [1.0] * len(where)
-    for key, goal in targets.items():
+    for key in targets:
         (i, s), name = _point(figure, key, "targets")
         where.append((i, s))
         names.append(name)
-        goals.append(as_finite(goal, f"targets[{name!r}]", shape=(figure.dim,)))
         row_weights.append(as_scalar(weights.get(key, 1.0), f"weights[{name!r}]", positive=True, maximum=MAX_DISTANCE))
     if len(set(names)) < len(names):
         raise ValueError(f"a point is both pinned and pulled, or named twice: {names}")
-    goals = np.concatenate([pin_points, np.array(goals)]) if len(pin_points) else np.array(goals)
-    if np.abs(goals).max() > MAX_DISTANCE:
+    pinned = figure._points_and_jacobians(q0, where[: len(pins)])[0]  # (B, pins, d): held where they are
+    goal = np.concatenate([pinned, np.stack(list(goals.values()), axis=1)], axis=1)
+    if goal.size and np.abs(goal).max() > MAX_DISTANCE:
         raise ValueError(f"targets must be within {MAX_DISTANCE:g} of the origin")
     tol = as_scalar(tol, "tol", positive=True)
     rcond = as_scalar(rcond, "rcond", nonnegative=True)
-    problem = _FigureProblem(figure, where, goals, np.array(row_weights), len(pins), limits, tol, rcond)
+    problem = _FigureProblem(figure, where, goal, np.array(row_weights), len(pins), limits, tol, rcond)
     if problem.has_limits and not (np.all(q0 >= problem.lo) and np.all(q0 <= problem.hi)):
-        raise ValueError(f"q0 must be within the joint limits (limits=True), got q0={q0.tolist()}")
+        raise ValueError("q0 must be within the joint limits (limits=True)")
     max_iter = method.max_iter if max_iter is None else int(as_scalar(max_iter, "max_iter", nonnegative=True))
     max_step = math.inf if max_step is None else as_scalar(max_step, "max_step", positive=True)
     if pins:  # a probe may trade a pin for the pull
         loop = loop[:1] + (0,) + loop[2:]
     cfg = _Settings(tol, max_iter, max_step, rcond, None, None, options, loop)
-    d = figure.dim
     blocks = [slice(0, d * len(pins))] + [slice(d * k, d * (k + 1)) for k in range(len(pins), len(where))]
-    stepper = _prioritised(method, d * len(pins), blocks)
+    return _prioritised(method, d * len(pins), blocks), problem, cfg, q0, names
+
+
+def solve_figure(figure, targets, q0, method="pinv", *, pins=(), weights=None, tol=1e-6, max_iter=None,
+                 max_step=DEFAULT_MAX_STEP, rcond=1e-3, limits=True, record_history=True, **options) -> IKResult:
+    """Inverse kinematics of a figure: points of bones to their targets, ``pins`` held where they are at ``q0``.
+
+    ``targets`` maps a bone's name (or ``(name, s)``) to its target ``(d,)``; ``weights`` maps some of
+    them to a weight > 0 (default 1). The other arguments are :func:`course.solve`'s. The result's
+    ``point_errors`` maps every target's and pin's name to its distance from where it should be.
+    """
+    record_history = as_flag(record_history, "record_history")
+    stepper, problem, cfg, Q0, names = _setup(figure, targets, q0, method, pins, weights, tol, max_iter, max_step,
+                                              rcond, limits, options, batch=False)
+    q0 = Q0[0]
     history = []
     on_step = None
     if record_history:
@@ -211,8 +232,23 @@ def solve_figure(figure, targets, q0, method="pinv", *, pins=(), weights=None, t
 
         E, _ = problem.evaluate(q0)
         history.append(Step(q0.copy(), _norms(E), np.zeros(figure.n), (), None))
-    ((_, q, err, iterations, code),) = _run(stepper, problem, q0[None], cfg, on_step)
+    ((_, q, err, iterations, code),) = _run(stepper, problem, Q0, cfg, on_step)
     code = code if isinstance(code, int) else int(code[0])
     misses = dict(zip(names, problem.misses(q).tolist(), strict=True))
     return IKResult(q if iterations else q.copy(), code == _CONVERGED, iterations, err, _REASON_OF_CODE[code],
                     tuple(history), misses)
+
+
+def solve_many_figure(figure, targets, q0, method="pinv", *, pins=(), weights=None, tol=1e-6, max_iter=None,
+                      max_step=DEFAULT_MAX_STEP, rcond=1e-3, limits=True, **options) -> BatchResult:
+    """:func:`solve_figure` for many rows at once: ``targets`` maps each point to ``(B, d)`` targets, ``q0`` is
+    ``(n,)`` or ``(B, n)``, each row's pins are held where they are at its ``q0``. The same loop, batched.
+    """
+    stepper, problem, cfg, Q0, _ = _setup(figure, targets, q0, method, pins, weights, tol, max_iter, max_step, rcond,
+                                          limits, options, batch=True)
+    B = len(Q0)
+    Q, err, iters, code = np.empty((B, figure.n)), np.empty(B), np.empty(B, dtype=int), np.empty(B, dtype=int)
+    for pos, q, e, iterations, codes in _run(stepper, problem, Q0, cfg) if B else ():
+        Q[pos], err[pos], iters[pos], code[pos] = q, e, iterations, codes
+    return BatchResult(q=Q, success=code == _CONVERGED, iterations=iters, error=err,
+                       reason=np.array(_REASON_OF_CODE, dtype=object)[code])

@@ -389,7 +389,7 @@ def _try(problem, q, L, targets):
     if problem.has_limits:
         qn = np.minimum(np.maximum(qn, problem.lo), problem.hi)
     if problem.project is not None:  # a figure's pins: back onto them, where the step's curvature left them
-        qn = problem.project(qn)
+        qn = problem.project(qn, targets)
     E, J = problem.evaluate(qn, targets)
     return qn, E, J, (math.sqrt(E.dot(E)) if E.ndim == 1 else _norms(E))
 

@@ -593,8 +593,11 @@ def solve_many(chain, targets, q0, method="pinv", *, tol=1e-6, max_iter=None, ma
                orientation_weight=1.0, perturbation=LOOP_DEFAULTS["perturbation"],
                max_perturbations=LOOP_DEFAULTS["max_perturbations"], patience=LOOP_DEFAULTS["patience"],
                progress_rtol=LOOP_DEFAULTS["progress_rtol"], max_halvings=LOOP_DEFAULTS["max_halvings"],
-               minimum_rtol=LOOP_DEFAULTS["minimum_rtol"], **method_options) -> BatchResult:
+               minimum_rtol=LOOP_DEFAULTS["minimum_rtol"], pins=None, **method_options) -> BatchResult:
     """:func:`solve` for many targets at once: the same loop, vectorised over the batch.
+
+    A :class:`~course.kinematics.figure.Figure` takes a dict of points and ``(B, d)`` targets, with
+    ``pins`` and ``weights`` as for :func:`solve`.
 
     Every method runs batched. Rows stop independently (a row that has converged or
     given up is no longer updated) and follow exactly the rules of :func:`solve`, so each
@@ -625,6 +628,14 @@ def solve_many(chain, targets, q0, method="pinv", *, tol=1e-6, max_iter=None, ma
     >>> out.success.tolist(), out.reason.tolist()
     ([True, True, False], ['converged', 'converged', 'out_of_reach'])
     """
+    if type(chain) is not Chain and hasattr(chain, "_solve_many"):  # a figure (see solve)
+        return chain._solve_many(targets, q0, method=method, pins=() if pins is None else pins, weights=weights,
+                                 tol=tol, max_iter=max_iter, max_step=max_step, rcond=rcond, limits=limits,
+                                 q_pref=q_pref, link=link, orientation=orientation, perturbation=perturbation,
+                                 max_perturbations=max_perturbations, patience=patience, progress_rtol=progress_rtol,
+                                 max_halvings=max_halvings, minimum_rtol=minimum_rtol, **method_options)
+    if pins is not None:
+        raise ValueError("pins need a course.Figure: a chain has one end point")
     _check_chain(chain)
     targets = as_finite(targets, "targets", shape=(None, chain.dim))
     B = targets.shape[0]
