@@ -184,6 +184,8 @@ def test_the_shipped_walk_is_what_the_course_makes(tmp_path):
     read, back = Figure.from_bvh(WALK_BVH)
     assert read.names == figure.names
     np.testing.assert_allclose(back, motion, rtol=2e-16, atol=1e-300)
+    read.to_bvh(tmp_path / "again.bvh", back, frame_time=1 / 30)  # a file read and written back is the same file
+    assert (tmp_path / "again.bvh").read_text() == WALK_BVH.read_text()
 
 
 def test_a_frame_edited_by_ik_keeps_the_feet_and_the_other_frames(tmp_path):
@@ -235,3 +237,13 @@ def test_a_batch_needs_rows_of_the_same_length():
         course.solve_many(figure, {"end": np.ones((3, 2))}, np.zeros((2, 3)))
     with pytest.raises(ValueError, match="pins need a course.Figure"):
         course.solve_many(course.planar_chain([1.0, 1.0]), [[1.0, 1.0]], [0.1, 0.2], pins=["j0"])
+
+
+def test_a_pull_the_pins_forbid_takes_no_step():
+    """Pinning j2 fixes the joints that move j1: J2 N1 is rounding noise, and must not become a huge step."""
+    figure = Figure.from_chain(course.planar_chain([1.0, 1.0, 1.0]))
+    q0 = np.array([0.1, 0.2, 0.3])
+    for method in METHODS:
+        res = course.solve(figure, {"j1": [0.5, 0.5]}, q0, method=method, pins=["j2"])
+        assert not res.success and res.point_errors["j2"] < TOL, method
+        assert max(np.abs(h.step).max() for h in res.history) < 1e-9, method

@@ -389,8 +389,9 @@ def _rodrigues(axis, x):
 
 
 def _degrees(radians: np.ndarray) -> np.ndarray:
-    """Degrees whose ``deg2rad`` is exactly ``radians``: the shortest decimal (at most 17 digits) that has it,
-    else ``rad2deg``. An angle read from a file is written back as it was."""
+    """Degrees whose ``deg2rad`` is exactly ``radians``: the shortest decimal that has it (roundings of
+    ``rad2deg`` first, then the doubles a few ulps around it), else ``rad2deg``. An angle read from a
+    file is written back as it was; one computed is read back within an ulp."""
     target = np.array(radians, dtype=float).reshape(-1)  # a C-ordered copy: flat below is a copy, not a view
     flat = np.rad2deg(target)
     todo = np.arange(flat.size)
@@ -401,4 +402,11 @@ def _degrees(radians: np.ndarray) -> np.ndarray:
         hit = np.deg2rad(trial) == target[todo]
         flat[todo[hit]] = trial[hit]
         todo = todo[~hit]
+    for k in todo.tolist():  # rad2deg is off by an ulp or more: the double that maps back is near it
+        near = [flat[k]]
+        for _ in range(4):
+            near = [np.nextafter(near[0], -np.inf), *near, np.nextafter(near[-1], np.inf)]
+        good = [x for x in near if np.deg2rad(x) == target[k]]
+        if good:
+            flat[k] = min(good, key=lambda x: (len(repr(float(x))), abs(x - flat[k])))
     return flat.reshape(np.shape(radians))

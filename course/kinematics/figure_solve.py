@@ -126,12 +126,22 @@ def _prioritised(method, pin_rows: int, blocks):
         L1, s = base(J1, E1, rcond=rcond, want_sv=want_sv, **opts)
         N1 = np.eye(J.shape[-1]) - np.linalg.pinv(J1, rcond=rcond) @ J1
         rest = E2 - np.einsum("...mn,...n->...m", J2, L1)
+        JN = _without_noise(J2 @ N1, J2)
         if method.name == "sdls":
             opts = dict(options, blocks=[slice(b.start - pin_rows, b.stop - pin_rows) for b in blocks[1:]])
-        L2, _ = base(J2 @ N1, rest, rcond=rcond, want_sv=False, **opts)
+        L2, _ = base(JN, rest, rcond=rcond, want_sv=False, **opts)
         return L1 + L2, s
 
     return replace(method, step=step)
+
+
+def _without_noise(JN, J2, floor: float = 1e-10):
+    """``J2 N1`` without its directions below ``floor |J2|``: where the pins fix every motion the pull needs,
+    ``J2 N1`` is rounding noise, which an inverse relative to its own largest value would amplify to a huge step."""
+    U, s, Vt = np.linalg.svd(JN, full_matrices=False)
+    scale = np.linalg.norm(J2, axis=(-2, -1))[..., None]
+    s = np.where(s > floor * scale, s, 0.0)
+    return np.einsum("...ik,...k,...kj->...ij", U, s, Vt)
 
 
 def _point(figure, key, what):
