@@ -37,16 +37,16 @@ from dataclasses import replace
 import numpy as np
 
 from course._validate import _short, as_finite, as_flag, as_q, as_scalar, as_sequence
-from course.kinematics.loop import _CONVERGED, _REASON_OF_CODE, _norms, _run, _Settings
+from course.kinematics.loop import _CONVERGED, _REASON_OF_CODE, _run, _Settings
 from course.kinematics.solvers import (
     DEFAULT_MAX_STEP,
     LOOP_DEFAULTS,
     MAX_DISTANCE,
     BatchResult,
     IKResult,
-    Step,
     _get_method,
     _loop_options,
+    _recorder,
 )
 
 __all__ = ["solve_figure", "solve_many_figure", "FIGURE_METHODS"]
@@ -233,15 +233,9 @@ def solve_figure(figure, targets, q0, method="pinv", *, pins=(), weights=None, t
     stepper, problem, cfg, Q0, names = _setup(figure, targets, q0, method, pins, weights, tol, max_iter, max_step,
                                               rcond, limits, options, batch=False)
     q0 = Q0[0]
-    history = []
-    on_step = None
+    history, on_step = [], None
     if record_history:
-        def on_step(q, err, L, locked, s):
-            clamped = () if locked is None else tuple(np.flatnonzero(locked).tolist())
-            history.append(Step(q.copy(), err, L.copy(), clamped, None if s is None else np.array(s)))
-
-        E, _ = problem.evaluate(q0)
-        history.append(Step(q0.copy(), _norms(E), np.zeros(figure.n), (), None))
+        history, on_step = _recorder(q0, problem.evaluate(q0)[0], None)
     ((_, q, err, iterations, code),) = _run(stepper, problem, Q0, cfg, on_step)
     code = code if isinstance(code, int) else int(code[0])
     misses = dict(zip(names, problem.misses(q).tolist(), strict=True))

@@ -563,21 +563,27 @@ def solve(chain, target, q0, method="pinv", *, tol=1e-6, max_iter=None, max_step
         bad = [i for i in range(chain.n) if not chain.limits[i, 0] <= q0[i] <= chain.limits[i, 1]]
         raise ValueError(f"q0 must be within the joint limits (limits=True); joints {bad} are outside: "
                          f"q0={q0.tolist()}, limits={chain.limits.tolist()}")
-    history = []
-    on_step = None
+    history, on_step = [], None
     if record_history:
-        def on_step(q, err, L, locked, s):
-            clamped = () if locked is None else tuple(np.flatnonzero(locked).tolist())
-            history.append(Step(q.copy(), err, L.copy(), clamped, None if s is None else np.array(s)))
-
         E, J = problem.evaluate(q0)
-        s0 = _singular_values(J) if m.kind == "jacobian" else None
-        history.append(Step(q0.copy(), _norms(E), np.zeros(chain.n), (), s0))
+        history, on_step = _recorder(q0, E, _singular_values(J) if m.kind == "jacobian" else None)
     ((_, q, err, iterations, code),) = _run(m, problem, q0[None], cfg, on_step)
     code = code if isinstance(code, int) else int(code[0])
     # (without a step, q is still the caller's q0)
     return _result(q if iterations else q.copy(), code == _CONVERGED, iterations, err, _REASON_OF_CODE[code],
                    tuple(history))
+
+
+def _recorder(q0, E, s0):
+    """``(history, on_step)``: a history that starts at ``q0`` (error ``|E|``, singular values ``s0``), and the
+    loop's callback that appends a :class:`Step` after each step."""
+    history = [Step(q0.copy(), _norms(E), np.zeros(len(q0)), (), s0)]
+
+    def on_step(q, err, L, locked, s):
+        clamped = () if locked is None else tuple(np.flatnonzero(locked).tolist())
+        history.append(Step(q.copy(), err, L.copy(), clamped, None if s is None else np.array(s)))
+
+    return history, on_step
 
 
 def _result(q, success, iterations, error, reason, history) -> IKResult:
