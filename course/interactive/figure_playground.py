@@ -88,7 +88,7 @@ class FigureController(_Observable):
         """The bones drawn as segments (every bone but the root): names, and ``(k, 2, 2)`` parent joint -> joint."""
         q = self.q if q is None else q
         names = [b.name for b in self.figure.bones if b.parent is not None]
-        P = self.figure._points_and_jacobians(q, [self.figure._where(b, 1.0) for b in self.figure.names])[0]
+        P = self.figure._joints(q)
         index = {n: i for i, n in enumerate(self.figure.names)}
         seg = np.array([[P[index[self.figure.parent(n)]], P[index[n]]] for n in names]).reshape(-1, 2, 2)
         return names, seg
@@ -199,7 +199,7 @@ class FigurePlayground(_CanvasApp):
         if figure.dim != 2:
             raise ValueError(f"FigurePlayground needs a 2D figure, got a {figure.dim}D figure")
         q = np.zeros(figure.n) if q0 is None else as_finite(q0, "q0", shape=(figure.n,))
-        P = figure._points_and_jacobians(q, [figure._where(b, 1.0) for b in figure.names])[0]
+        P = figure._joints(q)
         reach = sum(float(np.linalg.norm(b.offset)) for b in figure.bones[1:]) or 1.0
         center = P.mean(axis=0)
         self.view = PlaneView(center, 1.1 * max(float(np.abs(P - center).max()), 0.6 * reach),

@@ -133,8 +133,14 @@ class Figure:
         limits.setflags(write=False)
         moves.setflags(write=False)
         revolute = np.array([d.is_revolute for d in dofs], dtype=bool)
+        d = self.dim  # the kernel works in 3D (a 2D figure lies in z = 0): the base and offsets lifted once
+        base3 = np.eye(4)
+        base3[:d, :d], base3[:d, 3] = base[:d, :d], base[:d, d]
+        offsets3 = np.zeros((len(bones), 3))
+        offsets3[:, :d] = [b.offset for b in bones]
         object.__setattr__(self, "_c", {"index": index, "parents": tuple(parents), "dofs": tuple(dofs),
-                                        "revolute": revolute,
+                                        "revolute": revolute, "base3": base3, "offsets3": offsets3,
+                                        "axes": np.array([dof.axis for dof in dofs], dtype=float).reshape(-1, 3),
                                         "owner": owner, "moves": moves, "limits": limits})
 
     # -- description ----------------------------------------------------------------------
@@ -188,21 +194,19 @@ class Figure:
         p = np.empty(batch + (nb, 3))
         w = np.empty(batch + (self.n, 3))
         o = np.empty(batch + (self.n, 3))
-        base = np.eye(4)
-        base[: self.dim, : self.dim] = self.base[: self.dim, : self.dim]
-        base[: self.dim, 3] = self.base[: self.dim, self.dim]
+        c = self._c
+        base = c["base3"]
         k = 0
         for i, bone in enumerate(self.bones):
-            parent = self._c["parents"][i]
-            offset = np.zeros(3)
-            offset[: self.dim] = bone.offset
+            parent = c["parents"][i]
+            offset = c["offsets3"][i]
             if parent < 0:
                 Rk = np.broadcast_to(base[:3, :3], batch + (3, 3))
                 pk = np.broadcast_to(base[:3, 3] + base[:3, :3] @ offset, batch + (3,))
             else:
                 Rk, pk = R[..., parent, :, :], p[..., parent, :] + R[..., parent, :, :] @ offset
             for dof in bone.dofs:
-                axis = np.array(dof.axis)
+                axis = c["axes"][k]
                 w[..., k, :] = Rk @ axis
                 o[..., k, :] = pk
                 x = Q[..., k]
@@ -214,6 +218,10 @@ class Figure:
             R[..., i, :, :] = Rk
             p[..., i, :] = pk
         return R, p, w, o
+
+    def _joints(self, Q) -> np.ndarray:
+        """Every bone's joint ``(..., bones, d)`` at poses ``Q`` (the points ``(name, 1)``), without Jacobians."""
+        return self._world(Q)[1][..., : self.dim]
 
     def _q(self, q) -> np.ndarray:
         return check_magnitude(as_q(q, self.n, batch=True), "q", MAX_MAGNITUDE)

@@ -164,10 +164,10 @@ def _setup(figure, targets, q0, method, pins, weights, tol, max_iter, max_step, 
     if method.name not in FIGURE_METHODS:
         raise ValueError(f"method must be one of {list(FIGURE_METHODS)} for a figure, got {method.name!r}")
     loop = _loop_options(options, *(options.pop(k, LOOP_DEFAULTS[k]) for k in LOOP_DEFAULTS))
-    for unsupported in ("q_pref", "link", "orientation", "orientation_weight"):
-        if options.get(unsupported) is not None and unsupported != "orientation_weight":
+    options.pop("orientation_weight", None)  # solve passes it always; it weighs nothing without orientation
+    for unsupported in ("q_pref", "link", "orientation"):
+        if options.pop(unsupported, None) is not None:
             raise ValueError(f"{unsupported} is not supported for a figure (one target per point of a bone)")
-        options.pop(unsupported, None)
     options = method.check_options(options) if options else {}
     limits = as_flag(limits, "limits")
     if not isinstance(targets, dict) or not targets:
